@@ -1,0 +1,1 @@
+"""FreeCAD-free core of the Fixturing workbench: contacts, wrenches, LPs."""

@@ -1,0 +1,151 @@
+"""Small geometric helpers shared by contacts and synthesis."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def unit(v: np.ndarray) -> np.ndarray:
+    """Return ``v`` scaled to unit length (rows, if 2-D)."""
+    v = np.asarray(v, dtype=float)
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 0, n, 1.0)
+
+
+def plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two orthonormal vectors spanning the plane orthogonal to ``normal``."""
+    n = unit(normal)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = unit(helper - n * (helper @ n))
+    e2 = np.cross(n, e1)
+    return e1, e2
+
+
+def hull_2d(points: np.ndarray, eps: float = 1e-12) -> np.ndarray:
+    """Indices of the convex-hull vertices of 2-D points (counter-clockwise).
+
+    Collinear sets give their two extreme points, a single point itself.
+
+    Parameters
+    ----------
+    points : (n, 2) array
+    eps : float
+        Cross products below ``eps`` (relative to the extent squared) count
+        as collinear; such middle points are dropped.
+
+    Returns
+    -------
+    (k,) int array
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    n = len(pts)
+    if n <= 1:
+        return np.arange(n)
+    order = np.lexsort((pts[:, 1], pts[:, 0]))
+    span = float(np.ptp(pts, axis=0).max())
+    if span == 0.0:
+        return order[:1]
+    tol = eps * span * span
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[int] = []
+    for i in order:
+        while len(lower) >= 2 and cross(pts[lower[-2]], pts[lower[-1]], pts[i]) <= tol:
+            lower.pop()
+        lower.append(int(i))
+    upper: list[int] = []
+    for i in order[::-1]:
+        while len(upper) >= 2 and cross(pts[upper[-2]], pts[upper[-1]], pts[i]) <= tol:
+            upper.pop()
+        upper.append(int(i))
+    hull = lower[:-1] + upper[:-1]
+    # Drop exact duplicates (all points identical after the first pass).
+    seen: list[int] = []
+    for i in hull:
+        if not any(np.allclose(pts[i], pts[j], atol=span * 1e-12) for j in seen):
+            seen.append(i)
+    return np.array(seen, dtype=int)
+
+
+def hull_points_along(points: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """Reduce points sharing a contact normal to their convex hull.
+
+    Forces along ``normal`` at points inside the hull are positive
+    combinations of forces at the hull vertices (the moment ``r x n`` does
+    not change along ``n``), so the reduced set spans the same wrench cone.
+
+    Parameters
+    ----------
+    points : (n, 3) array
+    normal : (3,) array
+
+    Returns
+    -------
+    (k, 3) array
+        The hull vertices, a subset of ``points``.
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(pts) <= 2:
+        if len(pts) == 2 and np.allclose(pts[0], pts[1]):
+            return pts[:1]
+        return pts
+    e1, e2 = plane_axes(normal)
+    st = np.column_stack((pts @ e1, pts @ e2))
+    return pts[hull_2d(st)]
+
+
+def segment_closest(a0, a1, b0, b1):
+    """Closest points between segment pairs (vectorised over leading axis).
+
+    Parameters
+    ----------
+    a0, a1, b0, b1 : (m, 3) arrays
+        End points of the first and second segments.
+
+    Returns
+    -------
+    s, t : (m,) arrays
+        Parameters in [0, 1] of the closest points on each segment.
+    dist : (m,) array
+        Distances between the closest points.
+    """
+    d1 = a1 - a0
+    d2 = b1 - b0
+    r = a0 - b0
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    denom = a * e - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(denom > 1e-14 * a * e, np.clip((b * f - c * e) / denom, 0, 1), 0.0)
+        t = (b * s + f) / np.where(e > 0, e, 1.0)
+        t_c = np.clip(t, 0, 1)
+        s = np.where(t != t_c, np.clip((b * t_c - c) / np.where(a > 0, a, 1.0), 0, 1), s)
+    t = t_c
+    pa = a0 + d1 * s[:, None]
+    pb = b0 + d2 * t[:, None]
+    return s, t, np.linalg.norm(pa - pb, axis=1)
+
+
+def in_cone_2(vec: np.ndarray, generators: np.ndarray, tol: float = 1e-6) -> bool:
+    """True if ``vec`` is a non-negative combination of at most two generators.
+
+    Parameters
+    ----------
+    vec : (3,) array
+    generators : (m, 3) array with m in {1, 2}
+    tol : float
+        Slack on the coefficients (relative).
+    """
+    g = np.asarray(generators, dtype=float).reshape(-1, 3)
+    if len(g) == 0:
+        return False
+    if len(g) == 1:
+        return float(unit(vec) @ unit(g[0])) > 1.0 - 1e-3
+    coef, *_ = np.linalg.lstsq(g[:2].T, vec, rcond=None)
+    resid = np.linalg.norm(g[:2].T @ coef - vec)
+    return bool(np.all(coef >= -tol) and resid <= 1e-3 * np.linalg.norm(vec))

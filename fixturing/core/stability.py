@@ -1,0 +1,357 @@
+"""First-order stability of frictionless assemblies (Wolter & Trinkle, sec. 3).
+
+* Force formulation: find ``c >= 0`` with ``W c = -g``.  Feasible means no
+  motion lowers the potential energy (Farkas' lemma); its solution is a set
+  of compressive contact forces in equilibrium.
+* Velocity formulation: minimise ``-g^T q`` subject to ``W^T q >= 0`` and
+  ``|q| <= 1``.  A negative optimum is a fall-down motion.  A second solve
+  with an L1 term keeps parts that need not move still.
+* Zero-work motions (``W^T q >= 0``, ``g^T q = 0``, ``q != 0``) make the
+  verdict *neutral*; they are described per part in words.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import lp
+from .errors import SolverError
+from .model import Assembly, Contact
+from .tolerance import Tolerances
+from .wrench import WrenchModel, build_wrench
+
+STABLE = "stable"
+NEUTRAL = "neutral"
+UNSTABLE = "unstable"
+
+_AXES = "XYZ"
+
+
+@dataclass
+class PartMotion:
+    """Motion of one part: COM velocity and angular velocity (normalised)."""
+
+    part: int
+    v: np.ndarray
+    w: np.ndarray
+
+
+@dataclass
+class FreeMotion:
+    """A zero-work motion of one part (others held), in words and numbers."""
+
+    part: int
+    kind: str  # "slide", "spin" or "move-away"
+    direction: np.ndarray
+    text: str
+
+
+@dataclass
+class StabilityResult:
+    """Verdict of the stability test and the evidence behind it.
+
+    Attributes
+    ----------
+    verdict : str
+        ``stable``, ``neutral`` or ``unstable``.
+    forces : (n_points,) array or None
+        Contact force (N) at each point column, when equilibrium exists.
+    residual : float
+        ``|W c + g| / |g|`` of the forces (NaN without forces).
+    motion : list of PartMotion
+        Fall-down motion (unstable), parts that do not move are left out.
+    energy_rate : float
+        ``-g^T q`` of the fall-down motion in scaled units (negative).
+    free : list of FreeMotion
+        Zero-work motions (neutral).
+    coupled_free : list of int
+        Parts moving in a zero-work motion found globally but not part by
+        part (a coupled mechanism).
+    wrench : WrenchModel
+    solves : list of dict
+        Solver statistics of every LP.
+    """
+
+    verdict: str
+    forces: np.ndarray | None
+    residual: float
+    motion: list[PartMotion]
+    energy_rate: float
+    free: list[FreeMotion]
+    coupled_free: list[int]
+    wrench: WrenchModel
+    solves: list[dict] = field(default_factory=list)
+
+    def free_text(self, assembly: Assembly) -> dict[str, str]:
+        """Per part label, the sentence describing how it can move freely."""
+        out: dict[int, list[str]] = {}
+        for f in self.free:
+            out.setdefault(f.part, []).append(f.text)
+        return {assembly.parts[p].label or assembly.parts[p].name: _join(v) for p, v in out.items()}
+
+
+def _join(texts: list[str]) -> str:
+    groups: dict[str, list[str]] = {}
+    for t in texts:
+        verb, _, rest = t.partition(" ")
+        groups.setdefault(verb, []).append(rest)
+    phrases = []
+    for verb, rests in groups.items():
+        phrases.append(f"{verb} " + _and(rests))
+    return "can " + _and(phrases)
+
+
+def _and(items: list[str]) -> str:
+    # "along X" + "along Y" -> "along X and Y"
+    if all(i.split(" ", 1)[0] == items[0].split(" ", 1)[0] for i in items) and " " in items[0]:
+        head = items[0].split(" ", 1)[0]
+        tails = [i.split(" ", 1)[1] for i in items]
+        return head + " " + (" and ".join(tails) if len(tails) <= 2 else ", ".join(tails[:-1]) + " and " + tails[-1])
+    return " and ".join(items) if len(items) <= 2 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _stat(name: str, res: lp.LPResult) -> dict:
+    return {"lp": name, "status": res.status, "solver": res.solver, "seconds": res.seconds,
+            "iterations": res.iterations, **res.size}
+
+
+def analyze(
+    assembly: Assembly,
+    contacts: list[Contact],
+    tol: Tolerances,
+    *,
+    backend: str | None = None,
+) -> StabilityResult:
+    """Run both formulations and classify the assembly.
+
+    Parameters
+    ----------
+    assembly : Assembly
+    contacts : list of Contact
+    tol : Tolerances
+    backend : str, optional
+        LP backend (``highspy`` or ``scipy``).
+
+    Returns
+    -------
+    StabilityResult
+    """
+    wm = build_wrench(assembly, contacts)
+    solves: list[dict] = []
+    forces, residual = equilibrium_forces(wm, tol, solves, backend)
+    if forces is None:
+        motion, rate = fall_down_motion(wm, tol, solves, backend)
+        if not motion:
+            raise SolverError("force LP is infeasible but no fall-down motion was found")
+        return StabilityResult(UNSTABLE, None, float("nan"), motion, rate, [], [], wm, solves)
+    # No energy-lowering motion exists (Farkas); look for zero-work motions.
+    free = describe_free_motions(assembly, wm, tol)
+    coupled = zero_work_parts(wm, tol, solves, backend)
+    described = {f.part for f in free}
+    coupled = [p for p in coupled if p not in described]
+    verdict = NEUTRAL if (free or coupled) else STABLE
+    return StabilityResult(verdict, forces * wm.force_scale, residual, [], 0.0, free, coupled, wm, solves)
+
+
+def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None):
+    """Force formulation; returns scaled forces and the relative residual.
+
+    Returns ``(None, nan)`` when no compressive equilibrium exists.
+    """
+    n = wm.n_points
+    if not len(wm.g):
+        return np.zeros(n), 0.0
+    if n == 0:
+        return None, float("nan")
+    res = lp.solve(np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend)
+    solves.append(_stat("force", res))
+    if res.status == lp.INFEASIBLE:
+        return None, float("nan")
+    if not res.ok:
+        raise SolverError(f"force LP ended with status {res.status} ({res.detail})")
+    c = np.maximum(res.x, 0.0)
+    resid = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
+    if resid > 1e3 * tol.lp_feasibility:
+        return None, resid
+    return c, resid
+
+
+def _motion_lp(wm: WrenchModel, objective_g: float, l1: float, extra_rows=None):
+    """Velocity LP over q = p - m with p, m in [0, 1]."""
+    nq = len(wm.g)
+    WT = wm.W.T.tocsr()
+    A = sp.hstack([-WT, WT], format="csr")  # -(W^T q) <= 0
+    b = np.zeros(A.shape[0])
+    if extra_rows is not None:
+        A = sp.vstack([A, extra_rows[0]], format="csr")
+        b = np.concatenate([b, extra_rows[1]])
+    c = np.concatenate([-objective_g * wm.g, objective_g * wm.g]) + l1
+    return c, A, b, np.zeros(2 * nq), np.ones(2 * nq)
+
+
+def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=None):
+    """Velocity formulation: a clean energy-lowering motion, or ``[]``.
+
+    Returns
+    -------
+    motion : list of PartMotion
+    energy_rate : float
+        ``-g^T q`` (scaled; negative when unstable).
+    """
+    nq = len(wm.g)
+    if nq == 0:
+        return [], 0.0
+    c, A, b, lo, hi = _motion_lp(wm, 1.0, 0.0)
+    res = lp.solve(c, A_ub=A, b_ub=b, lb=lo, ub=hi, backend=backend)
+    solves.append(_stat("velocity", res))
+    if not res.ok:
+        raise SolverError(f"velocity LP ended with status {res.status} ({res.detail})")
+    best = float(res.objective)
+    gscale = float(np.abs(wm.g).max())
+    if best >= -tol.motion * gscale:
+        return [], best
+    # Second pass: the smallest motion (L1) that keeps most of the energy rate.
+    row = sp.csr_matrix(np.concatenate([-wm.g, wm.g])[None, :])
+    c2, A2, b2, lo, hi = _motion_lp(wm, 0.0, 1.0, (row, np.array([0.9 * best])))
+    res2 = lp.solve(c2, A_ub=A2, b_ub=b2, lb=lo, ub=hi, backend=backend)
+    solves.append(_stat("velocity-clean", res2))
+    x = res2.x if res2.ok else res.x
+    q = x[:nq] - x[nq:]
+    rate = float(-wm.g @ q)
+    return _split_motion(wm, q), rate
+
+
+def _split_motion(wm: WrenchModel, q: np.ndarray) -> list[PartMotion]:
+    scale = max(float(np.abs(q).max()), 1e-300)
+    out = []
+    for p, r0 in wm.row_of_part.items():
+        v = q[r0:r0 + 3] / scale
+        w = q[r0 + 3:r0 + 6] / scale / wm.length_scale
+        if np.abs(q[r0:r0 + 6]).max() / scale > 1e-6:
+            out.append(PartMotion(p, v, w))
+    return out
+
+
+def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None) -> list[int]:
+    """Parts that move in some zero-work motion of the whole assembly.
+
+    Maximises ``t^T q`` and ``-t^T q`` for a random direction ``t`` over
+    ``W^T q >= 0, g^T q = 0, |q| <= 1``: any non-zero cone of such motions
+    gives a positive value for one sign almost surely.
+    """
+    nq = len(wm.g)
+    if nq == 0:
+        return []
+    rng = np.random.default_rng(12345)
+    t = rng.normal(size=nq)
+    WT = wm.W.T.tocsr()
+    A = sp.vstack([-WT, sp.csr_matrix(-wm.g[None, :]), sp.csr_matrix(wm.g[None, :])], format="csr")
+    b = np.zeros(A.shape[0])
+    moving: set[int] = set()
+    for sign in (1.0, -1.0):
+        res = lp.solve(-sign * t, A_ub=A, b_ub=b, lb=-np.ones(nq), ub=np.ones(nq), backend=backend)
+        solves.append(_stat("zero-work", res))
+        if not res.ok:
+            continue
+        if -res.objective > 1e-7 * np.abs(t).sum():
+            q = res.x
+            for p, r0 in wm.row_of_part.items():
+                if np.abs(q[r0:r0 + 6]).max() > 1e-6:
+                    moving.add(p)
+    return sorted(moving)
+
+
+def _axis_word(vec: np.ndarray) -> str:
+    k = int(np.argmax(np.abs(vec)))
+    if abs(vec[k]) > 0.999:
+        return _AXES[k]
+    return "(" + ", ".join(f"{x:.2f}" for x in vec) + ")"
+
+
+def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) -> list[FreeMotion]:
+    """Zero-work motions of each part with all other parts held still.
+
+    Bilateral freedoms (the null space of the part's contact constraints and
+    of gravity) become "slide along", "spin about" or "roll about" phrases;
+    one-sided ones (moving away from a wall) "move away along".
+    """
+    out: list[FreeMotion] = []
+    W = wm.W.tocsr()
+    for p, r0 in wm.row_of_part.items():
+        block = W[r0:r0 + 6].T.tocsr()  # (points, 6): rows are constraints on q_p
+        nz = np.diff(block.indptr) > 0
+        M = block[nz].toarray()
+        g = wm.g[r0:r0 + 6]
+        rows = np.vstack([M, g[None, :]]) if len(M) else g[None, :]
+        _, s, vt = np.linalg.svd(rows, full_matrices=True)
+        rank = int(np.sum(s > 1e-9 * max(s.max(), 1.0)))
+        basis = vt[rank:]
+        out.extend(_words_for_basis(p, basis, wm))
+        # One-sided freedoms along the coordinate axes.
+        for k in range(3):
+            for sgn in (1.0, -1.0):
+                e = np.zeros(6); e[k] = sgn
+                if len(basis) and np.linalg.norm(basis @ e) > 0.999:
+                    continue
+                sep = M @ e if len(M) else np.zeros(0)
+                if abs(g @ e) <= 1e-9 and np.all(sep >= -1e-9) and np.any(sep > 1e-9):
+                    word = ("+" if sgn > 0 else "-") + _AXES[k]
+                    out.append(FreeMotion(p, "move-away", e[:3].copy(), f"move away along {word}"))
+    return out
+
+
+def _words_for_basis(p: int, basis: np.ndarray, wm: WrenchModel) -> list[FreeMotion]:
+    if not len(basis):
+        return []
+    out = []
+    # Pure translations: combinations of the basis with no rotational part.
+    _, s, vt = np.linalg.svd(basis[:, 3:].T, full_matrices=True)
+    coef = vt[int(np.sum(s > 1e-9)):]
+    pure = coef @ basis
+    tdirs = _clean_axes(pure[:, :3]) if len(pure) else []
+    for d in tdirs:
+        out.append(FreeMotion(p, "slide", d, f"slide along {_axis_word(d)}"))
+    # Rotations: what remains after the pure translations.
+    n_rot = len(basis) - len(tdirs)
+    if n_rot > 0:
+        _, _, vt3 = np.linalg.svd(basis[:, 3:], full_matrices=False)
+        down = wm.g[wm.row_of_part[p]:wm.row_of_part[p] + 3]
+        down = down / max(np.linalg.norm(down), 1e-300)
+        for k in range(min(n_rot, 3)):
+            axis = _snap(vt3[k])
+            verb = "spin" if abs(axis @ down) > 1 - 1e-6 else "roll"
+            out.append(FreeMotion(p, verb, axis, f"{verb} about {_axis_word(axis)}"))
+    return out
+
+
+def _snap(v: np.ndarray) -> np.ndarray:
+    v = np.where(np.abs(v) < 1e-9, 0.0, v)
+    n = np.linalg.norm(v)
+    v = v / n if n else v
+    k = int(np.argmax(np.abs(v)))
+    return v * (1.0 if v[k] > 0 else -1.0)
+
+
+def _clean_axes(dirs: np.ndarray) -> list[np.ndarray]:
+    """An orthonormal basis of span(dirs), aligned with X, Y, Z where possible."""
+    _, s, vt = np.linalg.svd(dirs, full_matrices=False)
+    span = vt[s > 1e-9]
+    out: list[np.ndarray] = []
+    for k in range(3):
+        e = np.zeros(3); e[k] = 1.0
+        if len(span) and np.linalg.norm(span @ e) > 1 - 1e-9:
+            out.append(e)
+    if len(out) == len(span):
+        return out
+    # Complete with the span's own directions orthogonal to the chosen axes.
+    for v in span:
+        for o in out:
+            v = v - (v @ o) * o
+        if np.linalg.norm(v) > 1e-6:
+            out.append(_snap(v))
+        if len(out) == len(span):
+            break
+    return out

@@ -1,0 +1,139 @@
+"""Sparse wrench matrix and gravity wrench, scaled for the solvers.
+
+Per movable part i (mass m_i, centre of mass x_i) there are six rows: force
+``(fx, fy, fz)`` and moment about x_i divided by the length scale ``L``.  A
+contact point r with unit normal n pointing into part a contributes the
+column ``[n ; (r - x_a) x n / L]`` to a's rows and the negative of
+``[n ; (r - x_b) x n / L]`` to b's rows when b is movable.  Forces are
+scaled by ``F``, a typical part weight, so that the unknowns are of order one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .model import Assembly, Contact
+
+
+@dataclass
+class WrenchModel:
+    """The equilibrium system ``W c = -g`` in scaled units.
+
+    Attributes
+    ----------
+    W : scipy.sparse.csc_matrix, shape (6 * n_movable, n_points)
+    g : (6 * n_movable,) array
+        Scaled gravity wrench.
+    row_of_part : dict
+        Part index -> first row of its six rows.
+    movable : list of int
+        Movable part indices in row order.
+    point_contact : (n_points,) int array
+        Contact index of each column.
+    point_xyz : (n_points, 3) array
+        The contact point of each column (mm).
+    length_scale : float
+        ``L`` in mm.
+    force_scale : float
+        ``F`` in N.
+    """
+
+    W: sp.csc_matrix
+    g: np.ndarray
+    row_of_part: dict
+    movable: list
+    point_contact: np.ndarray
+    point_xyz: np.ndarray
+    length_scale: float
+    force_scale: float
+
+    @property
+    def n_points(self) -> int:
+        """Number of point contacts (columns)."""
+        return self.W.shape[1]
+
+
+def scales(assembly: Assembly) -> tuple[float, float]:
+    """Length scale (median part size, mm) and force scale (median weight, N)."""
+    sizes = [p.size for p in assembly.parts if p.size > 0] or [1.0]
+    gnorm = float(np.linalg.norm(assembly.gravity)) or 1.0
+    weights = [p.mass * gnorm for p in assembly.parts if not p.fixed] or [1.0]
+    return float(np.median(sizes)), float(np.median(weights))
+
+
+def point_columns(
+    points: np.ndarray, normal: np.ndarray, com: np.ndarray, L: float
+) -> np.ndarray:
+    """Scaled wrench columns of forces along ``normal`` at ``points``.
+
+    Parameters
+    ----------
+    points : (k, 3) array
+    normal : (3,) array
+        Unit force direction (into the part).
+    com : (3,) array
+        Centre of mass of the part.
+    L : float
+        Length scale.
+
+    Returns
+    -------
+    (6, k) array
+    """
+    pts = np.atleast_2d(points)
+    torque = np.cross(pts - com, normal) / L
+    return np.vstack((np.repeat(normal[:, None], len(pts), axis=1), torque.T))
+
+
+def build_wrench(assembly: Assembly, contacts: list[Contact]) -> WrenchModel:
+    """Assemble the scaled wrench matrix and gravity wrench.
+
+    Parameters
+    ----------
+    assembly : Assembly
+    contacts : list of Contact
+        ``b == -1`` marks a contact with the fixture (a fixel).
+
+    Returns
+    -------
+    WrenchModel
+    """
+    L, F = scales(assembly)
+    movable = assembly.movable
+    row_of = {p: 6 * k for k, p in enumerate(movable)}
+    rows, cols, vals = [], [], []
+    point_contact, xyz = [], []
+    col = 0
+    for ci, ct in enumerate(contacts):
+        k = len(ct.points)
+        for part, sign in ((ct.a, 1.0), (ct.b, -1.0)):
+            if part < 0 or part not in row_of:
+                continue
+            block = sign * point_columns(ct.points, ct.normal, assembly.parts[part].com, L)
+            r0 = row_of[part]
+            rr, cc = np.meshgrid(np.arange(6) + r0, np.arange(k) + col, indexing="ij")
+            rows.append(rr.ravel()); cols.append(cc.ravel()); vals.append(block.ravel())
+        point_contact.extend([ci] * k)
+        xyz.append(ct.points)
+        col += k
+    n_rows = 6 * len(movable)
+    if rows:
+        W = sp.csc_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(n_rows, col),
+        )
+    else:
+        W = sp.csc_matrix((n_rows, col))
+    W.eliminate_zeros()
+    g = np.zeros(n_rows)
+    for p, r0 in row_of.items():
+        g[r0:r0 + 3] = assembly.parts[p].mass * assembly.gravity / F
+    return WrenchModel(
+        W=W, g=g, row_of_part=row_of, movable=list(movable),
+        point_contact=np.array(point_contact, dtype=int),
+        point_xyz=np.vstack(xyz) if xyz else np.zeros((0, 3)),
+        length_scale=L, force_scale=F,
+    )

@@ -19,11 +19,12 @@ adapter can run a distance-based fallback on them.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import shapely
 from shapely.geometry import LineString, Point, Polygon
+from shapely.validation import make_valid
 
 from .broadphase import candidate_pairs
 from .geometry import hull_points_along, in_cone_2, plane_axes, segment_closest, unit
@@ -60,7 +61,7 @@ def _geom(part: Part) -> _Geom:
 def _own_polygon(face: PlanarFace, geom: _Geom, k: int) -> Polygon:
     poly = geom.polys[k]
     if poly is None:
-        poly = shapely.make_valid(Polygon(face.outer, face.holes))
+        poly = make_valid(Polygon(face.outer, face.holes))
         if poly.geom_type != "Polygon" and hasattr(poly, "geoms"):
             poly = max((g for g in poly.geoms if g.geom_type == "Polygon"), key=lambda g: g.area)
         geom.polys[k] = poly
@@ -70,7 +71,7 @@ def _own_polygon(face: PlanarFace, geom: _Geom, k: int) -> Polygon:
 def _ring_polygon(face: PlanarFace, rings: list[np.ndarray]) -> Polygon:
     poly = Polygon(face.to_plane(rings[0]), [face.to_plane(h) for h in rings[1:]])
     if not poly.is_valid:
-        poly = shapely.make_valid(poly)
+        poly = make_valid(poly)
     return poly
 
 
@@ -148,6 +149,9 @@ class ContactResult:
     contacts: list[Contact]
     pairs_checked: int
     fallback_pairs: list[tuple[int, int]]
+    pairs: np.ndarray | None = None
+    seconds_broad: float = 0.0
+    seconds_narrow: float = 0.0
 
 
 def find_contacts(assembly: Assembly, tol: Tolerances) -> ContactResult:
@@ -165,10 +169,12 @@ def find_contacts(assembly: Assembly, tol: Tolerances) -> ContactResult:
     """
     parts = assembly.parts
     if not parts:
-        return ContactResult([], 0, [])
+        return ContactResult([], 0, [], np.zeros((0, 2), dtype=int))
+    t0 = time.perf_counter()
     bboxes = np.array([p.bbox for p in parts])
     fixed = np.array([p.fixed for p in parts])
     pairs = candidate_pairs(bboxes, tol.gap, fixed)
+    t1 = time.perf_counter()
     geoms: dict[int, _Geom] = {}
     contacts: list[Contact] = []
     fallback: list[tuple[int, int]] = []
@@ -182,7 +188,8 @@ def find_contacts(assembly: Assembly, tol: Tolerances) -> ContactResult:
         contacts.extend(found)
         if needs:
             fallback.append((i, j))
-    return ContactResult(contacts, len(pairs), fallback)
+    t2 = time.perf_counter()
+    return ContactResult(contacts, len(pairs), fallback, pairs, t1 - t0, t2 - t1)
 
 
 def contacts_between(

@@ -1,0 +1,93 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""GUI start-up hook of the Fixturing workbench.
+
+FreeCAD 0.20 runs this file with ``exec`` inside one of its own functions:
+``__file__`` is not defined, and names bound at the top level of this file
+are *not* visible from inside methods or class bodies.  Everything the
+workbench needs at run time is therefore imported inside its methods.
+"""
+
+import FreeCADGui as Gui
+
+
+class FixturingWorkbench(Gui.Workbench):
+    """Stability analysis and fixture synthesis for assemblies."""
+
+    MenuText = "Fixturing"
+    ToolTip = (
+        "Check whether parts resting on a table are stable and synthesise "
+        "fixture elements (pins, supports) that hold them"
+    )
+    Icon = ""
+
+    def __init__(self):
+        self.__class__.Icon = self._find_icon()
+
+    @staticmethod
+    def _find_icon():
+        """Absolute path of resources/icons/Fixturing.svg, or "" if not found.
+
+        The package is located with importlib (without importing it, so the
+        GUI start-up stays cheap); FreeCAD's Mod directories are searched as
+        a fallback.
+        """
+        import importlib.util
+        import os
+
+        relative = os.path.join("resources", "icons", "Fixturing.svg")
+        roots = []
+        try:
+            spec = importlib.util.find_spec("fixturing")
+        except (ImportError, ValueError):
+            spec = None
+        if spec is not None and spec.submodule_search_locations:
+            for location in spec.submodule_search_locations:
+                roots.append(os.path.dirname(os.path.abspath(location)))
+
+        import FreeCAD
+
+        for base in (FreeCAD.getUserAppDataDir(), FreeCAD.getHomePath()):
+            mod_dir = os.path.join(base, "Mod")
+            if not os.path.isdir(mod_dir):
+                continue
+            for name in sorted(os.listdir(mod_dir)):
+                roots.append(os.path.join(mod_dir, name))
+
+        for root in roots:
+            candidate = os.path.join(root, relative)
+            if os.path.isfile(candidate) and os.path.isdir(
+                os.path.join(root, "fixturing")
+            ):
+                return os.path.normpath(candidate)
+        return ""
+
+    def Initialize(self):
+        """Called once, when the workbench is first activated."""
+        import FreeCAD
+
+        try:
+            import fixturing.gui.commands as commands
+        except ImportError as exc:
+            FreeCAD.Console.PrintWarning(
+                "Fixturing: GUI commands are not available ({}: {})\n".format(
+                    type(exc).__name__, exc
+                )
+            )
+            return
+
+        names = [str(name) for name in getattr(commands, "COMMANDS", ())]
+        if names:
+            self.appendToolbar("Fixturing", names)
+            self.appendMenu("&Fixturing", names)
+
+    def Activated(self):
+        pass
+
+    def Deactivated(self):
+        pass
+
+    def GetClassName(self):
+        return "Gui::PythonWorkbench"
+
+
+Gui.addWorkbench(FixturingWorkbench())

@@ -1,0 +1,104 @@
+"""Machine-readable results (the JSON schema documented in the README)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from .pipeline import AnalysisResult
+
+SCHEMA_VERSION = 1
+
+
+def _r(x, nd: int = 6):
+    """Round floats (and nested lists of them) for stable, readable JSON."""
+    if isinstance(x, np.ndarray):
+        x = x.tolist()
+    if isinstance(x, (list, tuple)):
+        return [_r(v, nd) for v in x]
+    if isinstance(x, float):
+        if not math.isfinite(x):
+            return None
+        return round(x, nd)
+    return x
+
+
+def analysis_dict(res: AnalysisResult) -> dict:
+    """The analysis as a JSON-ready dictionary.
+
+    Parameters
+    ----------
+    res : AnalysisResult
+
+    Returns
+    -------
+    dict
+        See the README, section "JSON results".
+    """
+    asm = res.assembly
+    parts = asm.parts
+    st = res.stability
+    forces = res.contact_forces()
+    contacts = []
+    for c, f in zip(res.contacts, forces):
+        contacts.append({
+            "part_a": parts[c.a].name,
+            "part_b": parts[c.b].name if c.b >= 0 else None,
+            "kind": c.kind,
+            "faces": [c.face_a, c.face_b],
+            "normal": _r(c.normal),
+            "points_mm": _r(c.points),
+            "force_N": _r(f) if st.forces is not None else None,
+        })
+    motion = None
+    if st.motion:
+        motion = {parts[m.part].name: {"v": _r(m.v), "w": _r(m.w)} for m in st.motion}
+    free = None
+    if st.free or st.coupled_free:
+        free = {}
+        for fm in st.free:
+            free.setdefault(parts[fm.part].name, []).append(
+                {"kind": fm.kind, "direction": _r(fm.direction), "text": fm.text})
+        for p in st.coupled_free:
+            free.setdefault(parts[p].name, []).append(
+                {"kind": "coupled", "direction": None, "text": "moves with other parts"})
+    weight = float(sum(p.mass for p in parts if not p.fixed) * np.linalg.norm(asm.gravity))
+    return {
+        "schema": "fixturing.analysis",
+        "version": SCHEMA_VERSION,
+        "fixturing_version": __version__,
+        "source": res.source,
+        "verdict": st.verdict,
+        "summary": res.summary(),
+        "tolerance": _r(res.tolerances.as_dict()),
+        "gravity": _r(asm.gravity),
+        "parts": [
+            {"name": p.name, "label": p.label, "object": p.object_name, "fixed": p.fixed,
+             "mass_kg": _r(p.mass if not p.fixed else p.mass, 9), "com_mm": _r(p.com),
+             "volume_mm3": _r(p.volume, 3)}
+            for p in parts
+        ],
+        "contacts": contacts,
+        "motion": motion,
+        "free_directions": free,
+        "equilibrium": {
+            "residual": _r(st.residual, 12),
+            "total_weight_N": _r(weight, 9),
+            "total_contact_force_N": _r(float(st.forces.sum()), 9) if st.forces is not None else None,
+        },
+        "solver": [_r(s) for s in st.solves],
+        "timing_s": _r(res.timings),
+        "warnings": list(res.warnings),
+    }
+
+
+def write_json(data: dict, path: str | Path) -> Path:
+    """Write ``data`` as indented JSON, creating parent folders."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=2, sort_keys=False) + "\n", encoding="utf-8")
+    return path

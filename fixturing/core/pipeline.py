@@ -1,0 +1,181 @@
+"""From an :class:`Assembly` to a verdict: contacts, checks, both LPs.
+
+The CAD adapter supplies an optional :class:`GeometryOracle` for what face
+data alone cannot answer (exact overlap volumes, distances between curved
+faces); pure polyhedral studies run without one.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from .contacts import find_contacts
+from .errors import InputError, InterpenetrationError
+from .model import Assembly, Contact
+from .stability import NEUTRAL, STABLE, UNSTABLE, StabilityResult, analyze
+from .tolerance import Tolerances
+
+
+class GeometryOracle(Protocol):
+    """Exact geometric queries answered by a CAD kernel."""
+
+    def overlap(self, i: int, j: int) -> float:
+        """Volume (mm^3) shared by parts i and j."""
+
+    def fallback_contacts(self, i: int, j: int, tol: Tolerances) -> list[Contact]:
+        """Distance-based contacts between parts i and j (curved faces)."""
+
+
+@dataclass
+class AnalysisResult:
+    """Everything one stability analysis found.
+
+    Attributes
+    ----------
+    assembly : Assembly
+    tolerances : Tolerances
+        The resolved tolerances that produced the result.
+    contacts : list of Contact
+    stability : StabilityResult
+    timings : dict
+        Seconds per stage.
+    source : str
+        The input's path or document name.
+    warnings : list of str
+    """
+
+    assembly: Assembly
+    tolerances: Tolerances
+    contacts: list[Contact]
+    stability: StabilityResult
+    timings: dict = field(default_factory=dict)
+    source: str = ""
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def verdict(self) -> str:
+        """``stable``, ``neutral`` or ``unstable``."""
+        return self.stability.verdict
+
+    def contact_forces(self) -> list[np.ndarray]:
+        """Per contact, the force (N) at each of its points (zeros if none)."""
+        out = [np.zeros(len(c.points)) for c in self.contacts]
+        st = self.stability
+        if st.forces is None:
+            return out
+        cursor = {}
+        for col, ci in enumerate(st.wrench.point_contact):
+            k = cursor.get(ci, 0)
+            out[ci][k] = st.forces[col]
+            cursor[ci] = k + 1
+        return out
+
+    def summary(self) -> str:
+        """One sentence for people."""
+        parts = self.assembly.parts
+        if self.verdict == UNSTABLE:
+            moving = ", ".join(parts[m.part].label for m in self.stability.motion)
+            return f"unstable: {moving} would fall"
+        if self.verdict == NEUTRAL:
+            words = self.stability.free_text(self.assembly)
+            txt = "; ".join(f"{k} {v}" for k, v in words.items())
+            if self.stability.coupled_free:
+                txt += ("; " if txt else "") + "coupled zero-work motion of " + ", ".join(
+                    parts[p].label for p in self.stability.coupled_free)
+            return f"neutral: no motion lowers the weight, but {txt}"
+        return "stable: every motion raises the potential energy"
+
+
+def overlapping_pairs(assembly: Assembly, pairs: np.ndarray, depth: float) -> list[tuple[int, int]]:
+    """Pairs whose bounding boxes interpenetrate by more than ``depth`` on every axis."""
+    out = []
+    for i, j in pairs:
+        a, b = assembly.parts[i].bbox, assembly.parts[j].bbox
+        ov = np.minimum(a[3:], b[3:]) - np.maximum(a[:3], b[:3])
+        if np.all(ov > depth):
+            out.append((int(i), int(j)))
+    return out
+
+
+def run_analysis(
+    assembly: Assembly,
+    tol: Tolerances | None = None,
+    *,
+    oracle: GeometryOracle | None = None,
+    extra_contacts: list[Contact] | None = None,
+    require_fixed: bool = True,
+    backend: str | None = None,
+    source: str = "",
+) -> AnalysisResult:
+    """Find contacts and classify the assembly.
+
+    Parameters
+    ----------
+    assembly : Assembly
+    tol : Tolerances, optional
+        Unresolved settings; size-relative defaults are filled in here.
+    oracle : GeometryOracle, optional
+    extra_contacts : list of Contact, optional
+        Contacts added as given (fixels: ``b == -1``).
+    require_fixed : bool
+        Raise when nothing is fixed and no extra contact holds the parts.
+    backend : str, optional
+        LP backend.
+    source : str
+        Name of the input for reports.
+
+    Returns
+    -------
+    AnalysisResult
+
+    Raises
+    ------
+    InputError
+        No movable part, nothing fixed, interpenetrating parts.
+    """
+    timings: dict[str, float] = {}
+    if not assembly.parts:
+        raise InputError("the assembly has no solids")
+    if not assembly.movable:
+        raise InputError("every part is fixed: nothing can move, so there is nothing to analyse")
+    if require_fixed and not any(p.fixed for p in assembly.parts) and not extra_contacts:
+        raise InputError(
+            "nothing is fixed: mark the table or base plate as fixed "
+            "(a Fixed property, a grounded joint, or --fixed NAME)"
+        )
+    tol = (tol or Tolerances()).resolved(assembly.size)
+    cr = find_contacts(assembly, tol)
+    timings["broad_phase"] = cr.seconds_broad
+    timings["narrow_phase"] = cr.seconds_narrow
+    contacts = list(cr.contacts)
+    warnings: list[str] = []
+    if oracle is not None:
+        t0 = time.perf_counter()
+        for i, j in overlapping_pairs(assembly, cr.pairs, tol.penetration):
+            vol = oracle.overlap(i, j)
+            if vol > tol.penetration * max(min(assembly.parts[i].size, assembly.parts[j].size), 1.0) ** 2:
+                pa, pb = assembly.parts[i], assembly.parts[j]
+                raise InterpenetrationError(
+                    f"{pa.display} and {pb.display} overlap by {vol:.4g} mm^3 "
+                    f"(more than the gap tolerance {tol.gap:.3g} mm allows)"
+                )
+        for i, j in cr.fallback_pairs:
+            contacts.extend(oracle.fallback_contacts(i, j, tol))
+        timings["exact_checks"] = time.perf_counter() - t0
+    elif cr.fallback_pairs:
+        names = ", ".join(f"{assembly.parts[i].label}/{assembly.parts[j].label}" for i, j in cr.fallback_pairs)
+        warnings.append(f"curved faces near each other were not checked exactly: {names}")
+    if extra_contacts:
+        contacts.extend(extra_contacts)
+    t0 = time.perf_counter()
+    stab = analyze(assembly, contacts, tol, backend=backend)
+    timings["lp"] = time.perf_counter() - t0
+    return AnalysisResult(assembly, tol, contacts, stab, timings, source, warnings)
+
+
+__all__ = ["AnalysisResult", "GeometryOracle", "run_analysis", "STABLE", "NEUTRAL", "UNSTABLE"]
+

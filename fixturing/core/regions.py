@@ -1,0 +1,438 @@
+"""Candidate regions for fixels: open, reachable, allowed, convex pieces.
+
+For every movable part and planar face: the face polygon minus the patches
+in contact with other parts, minus the "shadow" of every part that stands in
+the way of a fixture element approaching along the outward normal for the
+clearance length, shrunk by the fixel tip radius (fixels of non-zero size,
+Wentink et al.) and decomposed into convex pieces.  Curved faces give
+sampled candidate points with their normals (Wolter & Trinkle, sec. 4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from shapely.geometry import LineString, MultiPoint, MultiPolygon, Point, Polygon
+from shapely.geometry import box as shp_box
+from shapely.geometry.polygon import orient
+from shapely.ops import unary_union
+from shapely.validation import make_valid
+
+from .errors import InputError
+from .geometry import hull_2d
+from .model import Assembly, Contact, CurvedFace, Part, PlanarFace
+
+#: Approach words and the outward normal they select (within 60 degrees).
+APPROACH_WORDS = {
+    "+X": (1, 0, 0), "-X": (-1, 0, 0), "+Y": (0, 1, 0), "-Y": (0, -1, 0),
+    "+Z": (0, 0, 1), "-Z": (0, 0, -1), "above": (0, 0, 1), "below": (0, 0, -1),
+}
+
+
+@dataclass
+class Region:
+    """A convex planar piece of an open face where one fixel may go.
+
+    Attributes
+    ----------
+    part : int
+    face : str
+        ``FaceN`` of the part.
+    origin : (3,) array
+        Point of the plane where ``s = t = 0`` (the piece's centroid).
+    normal : (3,) array
+        Unit normal pointing *into* the part (the fixel force direction).
+    e1, e2 : (3,) arrays
+        In-plane axes.
+    polygon : (k, 2) array
+        Convex polygon in ``(s, t)`` (counter-clockwise about e1 x e2).
+    halfplanes : (k, 3) array
+        Rows ``(a_s, a_t, b)`` with ``a . (s, t) <= b`` inside.
+    area : float
+    """
+
+    part: int
+    face: str
+    origin: np.ndarray
+    normal: np.ndarray
+    e1: np.ndarray
+    e2: np.ndarray
+    polygon: np.ndarray
+    halfplanes: np.ndarray
+    area: float
+
+    def point(self, s: float, t: float) -> np.ndarray:
+        """Global point of plane coordinates ``(s, t)``."""
+        return self.origin + s * self.e1 + t * self.e2
+
+    def contains(self, s: float, t: float, tol: float) -> bool:
+        """True if ``(s, t)`` satisfies every half-plane within ``tol``."""
+        h = self.halfplanes
+        return bool(np.all(h[:, 0] * s + h[:, 1] * t <= h[:, 2] + tol))
+
+
+@dataclass
+class SamplePoint:
+    """A fixed candidate point on a curved face."""
+
+    part: int
+    face: str
+    point: np.ndarray
+    normal: np.ndarray  # into the part
+
+
+@dataclass
+class CandidateSet:
+    """All candidates and why faces were excluded."""
+
+    regions: list[Region] = field(default_factory=list)
+    samples: list[SamplePoint] = field(default_factory=list)
+    excluded: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass
+class RegionSettings:
+    """User controls of candidate generation.
+
+    Parameters
+    ----------
+    forbid : list of str
+        ``Part`` (whole part) or ``Part.FaceN`` entries; names or labels.
+    approach : list of str
+        Allowed approach sides (``below``, ``above``, ``sides``, ``+X`` ...);
+        empty allows all.
+    tip_radius : float
+        Fixel tip radius in mm (regions are shrunk by it).
+    clearance : float
+        Free length (mm) required along the outward normal; 0 picks
+        a size-relative default.
+    margin : float
+        Extra shrink (fraction of the face size) that keeps fixels off
+        region boundaries.
+    """
+
+    forbid: list[str] = field(default_factory=list)
+    approach: list[str] = field(default_factory=list)
+    tip_radius: float = 0.0
+    clearance: float = 0.0
+    margin: float = 0.02
+
+
+def parse_forbidden(assembly: Assembly, forbid: list[str]) -> tuple[set[int], set[tuple[int, str]]]:
+    """Resolve ``Part`` / ``Part.FaceN`` entries to indices.
+
+    Raises
+    ------
+    InputError
+        Unknown part or face name.
+    """
+    parts: set[int] = set()
+    faces: set[tuple[int, str]] = set()
+    for entry in forbid:
+        entry = entry.strip()
+        name, dot, sub = entry.rpartition(".")
+        if dot and sub.startswith("Face") and sub[4:].isdigit():
+            try:
+                i = assembly.index(name)
+            except InputError:
+                raise InputError(f"--forbid {entry}: no part named {name!r}") from None
+            if assembly.parts[i].face_by_name(sub) is None:
+                n = len(assembly.parts[i].planar_faces) + len(assembly.parts[i].curved_faces)
+                raise InputError(f"--forbid {entry}: {assembly.parts[i].display} has no {sub} (it has Face1..Face{n})")
+            faces.add((i, sub))
+        else:
+            try:
+                parts.add(assembly.index(entry))
+            except InputError:
+                known = ", ".join(p.label for p in assembly.parts[:12])
+                raise InputError(f"--forbid {entry}: no part with that name or label (parts: {known})") from None
+    return parts, faces
+
+
+def _approach_ok(normal: np.ndarray, approach: list[str]) -> bool:
+    if not approach:
+        return True
+    for word in approach:
+        w = word.strip()
+        if w == "sides":
+            if abs(normal[2]) <= np.cos(np.radians(30)):
+                return True
+            continue
+        key = w.upper() if w[0] in "+-" else w.lower()
+        if key not in APPROACH_WORDS:
+            raise InputError(f"unknown approach direction {word!r} (use {', '.join(APPROACH_WORDS)}, sides)")
+        if normal @ np.array(APPROACH_WORDS[key], dtype=float) >= np.cos(np.radians(60)):
+            return True
+    return False
+
+
+def _face_polygon(face: PlanarFace):
+    poly = Polygon(face.outer, face.holes)
+    return poly if poly.is_valid else make_valid(poly)
+
+
+def _contact_patches(face: PlanarFace, part_idx: int, contacts: list[Contact], gap: float):
+    """Union (in face coordinates) of contact patches on ``face``."""
+    shapes = []
+    for c in contacts:
+        if c.a == part_idx:
+            n_in = c.normal
+        elif c.b == part_idx:
+            n_in = -c.normal
+        else:
+            continue
+        if n_in @ face.normal > -0.999:
+            continue  # not a patch on this face (force not along its normal)
+        d = np.abs((c.points - face.origin) @ face.normal)
+        if np.any(d > 2 * gap + 1e-9):
+            continue
+        st = face.to_plane(c.points)
+        if len(st) >= 3:
+            hull = st[hull_2d(st)]
+            shapes.append(Polygon(hull).buffer(gap) if len(hull) >= 3 else Point(st[0]).buffer(gap))
+        elif len(st) == 2:
+            shapes.append(LineString(st).buffer(gap))
+        else:
+            shapes.append(Point(st[0]).buffer(gap))
+    return unary_union(shapes) if shapes else None
+
+
+def _clip_polygon_slab(P: np.ndarray, normal, base: float, lo: float, hi: float) -> np.ndarray:
+    """Clip a 3-D polygon to ``lo <= n.x - base <= hi`` (Sutherland-Hodgman)."""
+    for sign, limit in ((1.0, lo), (-1.0, -hi)):
+        if len(P) == 0:
+            break
+        d = sign * (P @ normal - base) - limit
+        out = []
+        for k in range(len(P)):
+            a, b = P[k], P[(k + 1) % len(P)]
+            da, db = d[k], d[(k + 1) % len(P)]
+            if da >= 0:
+                out.append(a)
+            if (da >= 0) != (db >= 0):
+                out.append(a + (b - a) * (da / (da - db)))
+        P = np.array(out).reshape(-1, 3)
+    return P
+
+
+def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: float, gap: float, prism_box):
+    """Union of the projections of other parts lying in the approach slab."""
+    base = float(face.normal @ face.origin)
+    shapes = []
+    for j, other in enumerate(assembly.parts):
+        if j == part_idx:
+            continue
+        b = other.bbox
+        if np.any(b[:3] > prism_box[3:]) or np.any(b[3:] < prism_box[:3]):
+            continue
+        for f in other.planar_faces:
+            P = _clip_polygon_slab(f.vertices3d(), face.normal, base, gap, clearance)
+            if len(P) >= 3:
+                st = face.to_plane(P)
+                poly = Polygon(st)
+                if not poly.is_valid:
+                    poly = make_valid(poly)
+                if poly.area > 0:
+                    shapes.append(poly)
+        for cf in other.curved_faces:
+            d = cf.points @ face.normal - base
+            inside = (d > gap) & (d <= clearance)
+            if np.count_nonzero(inside) >= 1:
+                st = face.to_plane(cf.points[inside])
+                shapes.append(MultiPoint(st).convex_hull.buffer(max(cf.radius * 0.3, gap)))
+    return unary_union(shapes) if shapes else None
+
+
+def convex_pieces(poly, axis_tol: float = 1e-9) -> list[Polygon]:
+    """Split a polygon (with holes) into convex pieces.
+
+    Vertical slabs through every vertex give trapezoids, which are convex;
+    neighbouring pieces are then merged while their union stays convex.
+
+    Parameters
+    ----------
+    poly : shapely Polygon or MultiPolygon
+
+    Returns
+    -------
+    list of Polygon
+    """
+    polys = list(poly.geoms) if isinstance(poly, MultiPolygon) else [poly]
+    out: list[Polygon] = []
+    for p in polys:
+        if p.is_empty or p.area <= 0:
+            continue
+        if abs(p.convex_hull.area - p.area) <= 1e-9 * max(p.area, 1e-30) and not p.interiors:
+            out.append(p)
+            continue
+        xs = [x for ring in [p.exterior, *p.interiors] for x, _ in ring.coords]
+        xs = np.unique(np.round(xs, 12))
+        miny, maxy = p.bounds[1] - 1, p.bounds[3] + 1
+        slabs: list[list[Polygon]] = []
+        for x0, x1 in zip(xs[:-1], xs[1:]):
+            if x1 - x0 <= axis_tol:
+                continue
+            piece = p.intersection(shp_box(x0, miny, x1, maxy))
+            parts = [g for g in getattr(piece, "geoms", [piece]) if g.geom_type == "Polygon" and g.area > 0]
+            slabs.append(parts)
+        out.extend(_merge_convex(slabs))
+    return out
+
+
+def _merge_convex(slabs: list[list[Polygon]]) -> list[Polygon]:
+    """Greedy left-to-right merge of slab pieces whose union stays convex."""
+    done: list[Polygon] = []
+    open_: list[Polygon] = []
+    for pieces in slabs:
+        new_open: list[Polygon] = []
+        used = [False] * len(open_)
+        for piece in pieces:
+            merged = False
+            for k, cur in enumerate(open_):
+                if used[k] or not cur.intersects(piece):
+                    continue
+                u = cur.union(piece)
+                if u.geom_type == "Polygon" and abs(u.convex_hull.area - u.area) <= 1e-9 * u.area:
+                    new_open.append(u.simplify(0))
+                    used[k] = True
+                    merged = True
+                    break
+            if not merged:
+                new_open.append(piece)
+        done.extend(c for k, c in enumerate(open_) if not used[k])
+        open_ = new_open
+    return done + open_
+
+
+def _halfplanes(ring: np.ndarray) -> np.ndarray:
+    """``(a_s, a_t, b)`` rows for a counter-clockwise convex ring."""
+    rows = []
+    k = len(ring)
+    for i in range(k):
+        p, q = ring[i], ring[(i + 1) % k]
+        e = q - p
+        n = np.array([e[1], -e[0]])  # outward for counter-clockwise
+        ln = np.linalg.norm(n)
+        if ln < 1e-12:
+            continue
+        n = n / ln
+        rows.append([n[0], n[1], float(n @ p)])
+    return np.array(rows)
+
+
+def build_candidates(
+    assembly: Assembly,
+    contacts: list[Contact],
+    gap: float,
+    settings: RegionSettings,
+) -> CandidateSet:
+    """Candidate regions and sample points for fixels.
+
+    Parameters
+    ----------
+    assembly : Assembly
+    contacts : list of Contact
+        Contacts between parts (their patches are not open).
+    gap : float
+        Contact gap tolerance (mm).
+    settings : RegionSettings
+
+    Returns
+    -------
+    CandidateSet
+    """
+    forbid_parts, forbid_faces = parse_forbidden(assembly, settings.forbid)
+    clearance = settings.clearance if settings.clearance > 0 else 0.5 * _typical_size(assembly)
+    cs = CandidateSet()
+    for i in assembly.movable:
+        part = assembly.parts[i]
+        if i in forbid_parts:
+            cs.excluded[part.name] = "part forbidden"
+            continue
+        for face in part.planar_faces:
+            key = f"{part.name}.{face.name}"
+            if (i, face.name) in forbid_faces:
+                cs.excluded[key] = "face forbidden"
+                continue
+            if not _approach_ok(face.normal, settings.approach):
+                cs.excluded[key] = "approach direction not allowed"
+                continue
+            open_poly = _face_polygon(face)
+            patches = _contact_patches(face, i, contacts, gap)
+            if patches is not None:
+                open_poly = open_poly.difference(patches)
+            ring3 = face.vertices3d()
+            prism = np.r_[ring3.min(0), ring3.max(0)]
+            far = ring3 + face.normal * clearance
+            prism = np.r_[np.minimum(prism[:3], far.min(0)), np.maximum(prism[3:], far.max(0))]
+            shadow = _shadow(face, i, assembly, clearance, gap, prism)
+            if shadow is not None:
+                open_poly = open_poly.difference(shadow)
+            size = float(np.sqrt(max(_face_polygon(face).area, 0.0)))
+            shrink = settings.tip_radius + settings.margin * size
+            if shrink > 0:
+                open_poly = open_poly.buffer(-shrink, join_style=2)
+            if open_poly.is_empty or open_poly.area <= (gap * gap):
+                cs.excluded[key] = "no open, reachable area left"
+                continue
+            for piece in convex_pieces(open_poly):
+                piece = orient(piece, 1.0)
+                ring = np.asarray(piece.exterior.coords)[:-1]
+                if len(ring) < 3 or piece.area <= gap * gap:
+                    continue
+                c2 = np.asarray(piece.centroid.coords)[0]
+                origin = face.to_global(c2[None])[0]
+                ring = ring - c2
+                cs.regions.append(Region(
+                    part=i, face=face.name, origin=origin, normal=-face.normal,
+                    e1=face.e1, e2=face.e2, polygon=ring, halfplanes=_halfplanes(ring),
+                    area=float(piece.area),
+                ))
+        for cf in part.curved_faces:
+            key = f"{part.name}.{cf.name}"
+            if (i, cf.name) in forbid_faces:
+                cs.excluded[key] = "face forbidden"
+                continue
+            cs.samples.extend(_curved_samples(assembly, i, cf, contacts, gap, clearance, settings))
+    return cs
+
+
+def _typical_size(assembly: Assembly) -> float:
+    sizes = [p.size for p in assembly.parts if not p.fixed]
+    return float(np.median(sizes)) if sizes else 1.0
+
+
+def _curved_samples(assembly, i, cf: CurvedFace, contacts, gap, clearance, settings) -> list[SamplePoint]:
+    out = []
+    contact_pts = [c.points for c in contacts if i in (c.a, c.b)]
+    cpts = np.vstack(contact_pts) if contact_pts else np.zeros((0, 3))
+    for p, n in zip(cf.points, cf.normals):
+        if not _approach_ok(n, settings.approach):
+            continue
+        if len(cpts) and np.min(np.linalg.norm(cpts - p, axis=1)) <= max(settings.tip_radius, 2 * gap):
+            continue
+        if _ray_blocked(assembly, i, p, n, clearance, gap):
+            continue
+        out.append(SamplePoint(i, cf.name, p.copy(), -n))
+    return out
+
+
+def _ray_blocked(assembly: Assembly, i: int, p: np.ndarray, n: np.ndarray, clearance: float, gap: float) -> bool:
+    """True if the segment from p along n for the clearance meets another part's box and faces."""
+    q0, q1 = p + n * gap * 2, p + n * clearance
+    lo, hi = np.minimum(q0, q1), np.maximum(q0, q1)
+    for j, other in enumerate(assembly.parts):
+        if j == i:
+            continue
+        b = other.bbox
+        if np.any(b[:3] > hi) or np.any(b[3:] < lo):
+            continue
+        for f in other.planar_faces:
+            d0, d1 = (q0 - f.origin) @ f.normal, (q1 - f.origin) @ f.normal
+            if (d0 > 0) == (d1 > 0):
+                continue
+            x = q0 + (q1 - q0) * (d0 / (d0 - d1))
+            if _face_polygon(f).distance(Point(f.to_plane(x[None])[0])) <= gap:
+                return True
+    return False

@@ -102,3 +102,54 @@ def write_json(data: dict, path: str | Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2, sort_keys=False) + "\n", encoding="utf-8")
     return path
+
+
+def fixture_dict(before: AnalysisResult, syn, settings: dict | None = None) -> dict:
+    """The analysis plus the fixture as a JSON-ready dictionary.
+
+    Parameters
+    ----------
+    before : AnalysisResult
+        The analysis of the assembly without fixels.
+    syn : SynthesisResult or None
+        None when the assembly needed no fixture.
+    settings : dict, optional
+        Synthesis and region settings, reported as given.
+    """
+    data = analysis_dict(before)
+    data["schema"] = "fixturing.fixture"
+    data["verdict_before"] = data["verdict"]
+    parts = before.assembly.parts
+    if syn is None:
+        data.update({"mode": (settings or {}).get("mode"), "fixture_needed": False, "fixels": [],
+                     "verification": None, "synthesis": None, "settings": settings or {}})
+        return data
+    ver = syn.verification
+    data.update({
+        "mode": syn.mode,
+        "fewest": syn.fewest,
+        "fixture_needed": True,
+        "fixture_found": bool(syn.ok),
+        "message": syn.message,
+        "fixels": [
+            {"part": parts[f.part].name, "label": parts[f.part].label, "face": f.face,
+             "point_mm": _r(f.point), "normal": _r(f.normal), "force_N": _r(f.force, 9),
+             "region": f.region, "st_mm": _r(f.st)}
+            for f in syn.fixels
+        ],
+        "total_fixel_force_N": _r(syn.total_force, 9),
+        "unheld_parts": [parts[p].name for p in syn.unheld_parts],
+        "verification": None if ver is None else {
+            "ok": ver.ok, "verdict_after": ver.verdict, "free_directions": ver.free_text,
+            "residual": _r(ver.residual, 12), "load_cases_held": ver.cases_held,
+            "load_cases": ver.cases_total, "fixels_on_faces": ver.on_face,
+            "fixels_in_regions": ver.in_region, "messages": ver.messages,
+        },
+        "synthesis": {
+            "regions": syn.n_regions, "samples": syn.n_samples, "lp_fixel_count": syn.lp_fixel_count,
+            "mip_gap": _r(syn.mip_gap), "seconds": _r(syn.seconds), "solves": [_r(s) for s in syn.solves],
+        },
+        "settings": settings or {},
+    })
+    data["verdict_after"] = ver.verdict if ver is not None else None
+    return data

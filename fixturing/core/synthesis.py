@@ -194,7 +194,8 @@ class _Problem:
         self.n_kept = len(kept)
         self.L, self.F = self.wm.length_scale, self.wm.force_scale
         self.cand = cand
-        self.regions = [r for r in cand.regions if r.part in self.wm.row_of_part]
+        self.region_ids = [k for k, r in enumerate(cand.regions) if r.part in self.wm.row_of_part]
+        self.regions = [cand.regions[k] for k in self.region_ids]
         self.samples = [s for s in cand.samples if s.part in self.wm.row_of_part]
 
     def blocks(self):
@@ -299,7 +300,7 @@ def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: floa
             continue
         s = x[base + nr + k] / ck * prob.L
         t = x[base + 2 * nr + k] / ck * prob.L
-        ci = prob.cand.regions.index(reg)
+        ci = prob.region_ids[k]
         out.append(Fixel(reg.part, reg.face, reg.point(s, t), reg.normal.copy(), ck * prob.F, ci, np.array([s, t])))
     for k, smp in enumerate(prob.samples):
         ck = x[sbase + k]
@@ -391,7 +392,10 @@ def synthesize(
     kept = _gravity_forces(assembly, contacts, kept, wm0.g, backend, solves)
     ver = verify(assembly, contacts, kept, candidates, tol, cases, backend)
     total = float(sum(f.force for f in kept))
-    msg = "fixture verified" if ver.ok else "fixture failed verification: " + "; ".join(ver.messages)
+    if ver.ok:
+        msg = "fixture verified" + (" (" + "; ".join(ver.messages) + ")" if ver.messages else "")
+    else:
+        msg = "fixture failed verification: " + "; ".join(ver.messages)
     return SynthesisResult(ver.ok, settings.mode, settings.fewest, kept, total, ver, [], solves,
                            lp_fixel_count=lp_count, mip_gap=mip_gap, message=msg,
                            seconds=time.perf_counter() - t_start,
@@ -472,7 +476,7 @@ def _gravity_forces(assembly, contacts, fixels, g, backend, solves) -> list[Fixe
     solves.append(_stat("gravity-forces", res))
     if res.ok:
         for f, c in zip(fixels, res.x[n_old:]):
-            f.force = float(max(c, 0.0) * wm.force_scale)
+            f.force = float(c * wm.force_scale) if c > 0 else 0.0
     return fixels
 
 
@@ -514,12 +518,18 @@ def verify(
     verdict = st.verdict
     ok_verdict = verdict == STABLE
     if verdict == NEUTRAL:
-        level = all(
-            fm.kind == "slide" and abs(fm.direction @ _down(assembly)) < 1e-6 for fm in st.free
-        ) and not st.coupled_free
+        down = _down(assembly)
+        level = not st.coupled_free and all(
+            (fm.kind in ("slide", "move-away") and abs(fm.direction @ down) < 1e-6)
+            or (fm.kind == "spin" and abs(abs(fm.direction @ down) - 1.0) < 1e-6)
+            for fm in st.free
+        )
         ok_verdict = level
-        if not level:
-            msgs.append("parts can still move without work: " + "; ".join(f"{k} {v}" for k, v in free.items()))
+        words = "; ".join(f"{k} {v}" for k, v in free.items())
+        if level:
+            msgs.append("held against gravity; level motions remain free (frictionless): " + words)
+        else:
+            msgs.append("parts can still move without work: " + words)
     elif verdict != STABLE:
         msgs.append("the assembly is still unstable with the fixels")
     residual = st.residual if st.forces is not None else float("inf")

@@ -1,0 +1,233 @@
+"""The workbench's headless entry points, shared by the CLI, macros and GUI.
+
+From a ``freecadcmd`` macro::
+
+    import fixturing.api as fx
+    run = fx.fixture_document(App.ActiveDocument, mode="robust")
+    print(run.synthesis.message)
+    fx.write_outputs(run, json_path="fixture.json", report="fixture.html")
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+from .core.errors import InputError
+from .core.jsonout import analysis_dict, fixture_dict, write_json
+from .core.pipeline import AnalysisResult, run_analysis
+from .core.regions import RegionSettings, build_candidates
+from .core.stability import UNSTABLE
+from .core.synthesis import SynthesisResult, SynthesisSettings, synthesize
+from .core.tolerance import Tolerances
+
+
+@dataclass
+class Run:
+    """One analysis (and possibly fixture) of a document or file.
+
+    Attributes
+    ----------
+    analysis : AnalysisResult
+    synthesis : SynthesisResult or None
+        None for ``analyze``, or when the assembly needed no fixture.
+    records : list
+        The document's solids (:class:`fixturing.cad.reader.SolidRecord`),
+        in the order of ``analysis.assembly.parts``.
+    doc : App.Document or None
+        The document (None for STEP input).
+    settings : dict
+        The options used, for reports.
+    """
+
+    analysis: AnalysisResult
+    synthesis: SynthesisResult | None = None
+    records: list = field(default_factory=list)
+    doc: Any = None
+    settings: dict = field(default_factory=dict)
+    source_path: str = ""
+
+
+def _prefs():
+    from .cad import preferences
+
+    return preferences.load()
+
+
+def _read(source, fixed, density, gravity):
+    """Assembly, solid records and document from a path or an open document."""
+    from .cad import import_freecad
+
+    import_freecad()
+    from .cad import loading
+
+    kw = {"fixed_names": list(fixed or ()), "density": density,
+          "gravity": tuple(gravity) if gravity is not None else (0.0, 0.0, -9.80665)}
+    t0 = time.perf_counter()
+    if isinstance(source, (str, os.PathLike)):
+        assembly, records, doc = loading.read_path_with_records(os.fspath(source), **kw)
+        name = os.fspath(source)
+    else:
+        assembly, records = loading.read_document_with_records(source, **kw)
+        doc = source
+        name = getattr(source, "FileName", "") or getattr(source, "Name", "")
+    return assembly, records, doc, name, time.perf_counter() - t0
+
+
+def _analysis(source, fixed, density, gravity, tolerance, backend, require_fixed=True):
+    prefs = _prefs()
+    density = prefs["density"] if density is None else density
+    tol_mm = prefs["tolerance"] if tolerance is None else tolerance
+    if tol_mm is not None and not (tol_mm >= 0):
+        raise InputError(f"--tolerance must be a non-negative length in mm, got {tol_mm}")
+    assembly, records, doc, name, t_read = _read(source, fixed, density, gravity)
+    from .cad.oracle import SolidOracle
+
+    oracle = SolidOracle([r.solid for r in records])
+    res = run_analysis(assembly, Tolerances(gap=tol_mm or 0.0), oracle=oracle,
+                       require_fixed=require_fixed, backend=backend, source=name)
+    res.timings = {"read_and_face_data": t_read, **res.timings}
+    return res, records, doc
+
+
+def analyze_path(source, *, fixed: Sequence[str] = (), density: float | None = None,
+                 gravity=None, tolerance: float | None = None, backend: str | None = None) -> Run:
+    """Stability analysis of a ``.FCStd``/STEP file or an open document.
+
+    Parameters
+    ----------
+    source : str, path or App.Document
+    fixed : sequence of str
+        Extra fixed parts (Name or Label).
+    density : float, optional
+        kg/m^3 for parts without Mass/Density (default from preferences).
+    gravity : (3,) floats, optional
+    tolerance : float, optional
+        Gap tolerance in mm (default: size-relative).
+    backend : str, optional
+        ``highspy`` or ``scipy``.
+
+    Returns
+    -------
+    Run
+    """
+    res, records, doc = _analysis(source, fixed, density, gravity, tolerance, backend)
+    settings = {"fixed": list(fixed), "density": density, "tolerance": tolerance}
+    return Run(res, None, records, doc, settings, str(source) if not hasattr(source, "Name") else "")
+
+
+analyze_document = analyze_path
+
+
+def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = None, gravity=None,
+                 tolerance: float | None = None, backend: str | None = None,
+                 forbid: Sequence[str] = (), approach: Sequence[str] = (), mode: str | None = None,
+                 fewest: bool = False, tip_radius: float | None = None,
+                 clearance: float | None = None, disturbance: float | None = None,
+                 time_limit: float | None = None) -> Run:
+    """Analyse, and when the assembly does not stand, synthesise a fixture.
+
+    Parameters
+    ----------
+    source, fixed, density, gravity, tolerance, backend
+        As for :func:`analyze_path`.
+    forbid : sequence of str
+        ``Part`` or ``Part.FaceN`` entries where no fixel may go.
+    approach : sequence of str
+        Allowed approach sides (default all).
+    mode : str, optional
+        ``gravity``, ``robust`` or ``immobilise`` (default from preferences).
+    fewest : bool
+        Fewest fixels (MIP).
+    tip_radius, clearance : float, optional
+        mm.
+    disturbance : float, optional
+        Robust mode disturbance fraction.
+    time_limit : float, optional
+        MIP time limit (s).
+
+    Returns
+    -------
+    Run
+        ``synthesis`` is None when the assembly already stands and the mode
+        is ``gravity``.
+    """
+    prefs = _prefs()
+    mode = mode or prefs["mode"]
+    settings = SynthesisSettings(
+        mode=mode, fewest=bool(fewest),
+        disturbance=prefs["disturbance"] if disturbance is None else disturbance,
+        time_limit=prefs["time_limit"] if time_limit is None else time_limit,
+    )
+    tip = prefs["tip_radius"] if tip_radius is None else tip_radius
+    clr = prefs["clearance"] if clearance is None else clearance
+    if tip < 0:
+        raise InputError(f"--tip-radius must not be negative, got {tip}")
+    if clr < 0:
+        raise InputError(f"--clearance must not be negative, got {clr}")
+    res, records, doc = _analysis(source, fixed, density, gravity, tolerance, backend,
+                                  require_fixed=False)
+    region_settings = RegionSettings(forbid=list(forbid), approach=list(approach),
+                                     tip_radius=tip, clearance=clr)
+    opts = {"mode": mode, "fewest": bool(fewest), "forbid": list(forbid), "approach": list(approach),
+            "tip_radius_mm": tip, "clearance_mm": clr or "auto",
+            "disturbance": settings.disturbance, "fixed": list(fixed)}
+    run = Run(res, None, records, doc, opts, str(source) if not hasattr(source, "Name") else "")
+    if mode == "gravity" and res.verdict != UNSTABLE and not fewest:
+        return run
+    t0 = time.perf_counter()
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(res.assembly, between, res.tolerances.gap, region_settings)
+    t_cand = time.perf_counter() - t0
+    syn = synthesize(res.assembly, between, cand, res.tolerances, settings, backend=backend)
+    res.timings["candidates"] = t_cand
+    res.timings["synthesis"] = syn.seconds
+    run.synthesis = syn
+    return run
+
+
+fixture_document = fixture_path
+
+
+def result_dict(run: Run) -> dict:
+    """The JSON dictionary of a run (analysis or fixture)."""
+    if run.settings.get("mode") is None and run.synthesis is None:
+        return analysis_dict(run.analysis)
+    return fixture_dict(run.analysis, run.synthesis, run.settings)
+
+
+def write_outputs(run: Run, *, json_path=None, report=None, csv_path=None, save=None) -> list[Path]:
+    """Write the requested JSON, HTML, CSV and FCStd outputs of a run.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    written: list[Path] = []
+    if json_path:
+        written.append(write_json(result_dict(run), json_path))
+    if report:
+        from .report.html import write_analysis_html, write_html
+
+        Path(report).parent.mkdir(parents=True, exist_ok=True)
+        if run.settings.get("mode") is None:
+            written.append(write_analysis_html(report, run.analysis))
+        else:
+            written.append(write_html(report, run.analysis, run.synthesis, settings=run.settings))
+    if csv_path:
+        from .report.csvout import write_contacts_csv, write_fixels_csv
+
+        Path(csv_path).parent.mkdir(parents=True, exist_ok=True)
+        if run.synthesis is not None:
+            written.append(write_fixels_csv(csv_path, run.synthesis, run.analysis.assembly))
+        else:
+            written.append(write_contacts_csv(csv_path, run.analysis))
+    if save:
+        from .cad.results import save_with_results
+
+        written.append(save_with_results(run, save))
+    return written

@@ -1,0 +1,130 @@
+"""FreeCAD side of the Fixturing workbench (App only, never FreeCADGui).
+
+Modules here read documents and STEP files into the FreeCAD-free data
+classes of :mod:`fixturing.core.model` and write results back.  Use
+:func:`import_freecad` before importing FreeCAD from a plain Python.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from types import ModuleType
+
+from fixturing.core.errors import InputError
+
+#: Directories that hold ``FreeCAD.so`` in common installations.
+FREECAD_LIB_CANDIDATES: tuple[str, ...] = (
+    "/usr/lib/freecad-python3/lib",
+    "/usr/lib/freecad/lib",
+    "/usr/local/lib/freecad/lib",
+    "/usr/lib/freecad-daily-python3/lib",
+    "/usr/lib/freecad-daily/lib",
+    "/opt/freecad/lib",
+    "/Applications/FreeCAD.app/Contents/Resources/lib",
+)
+
+
+def _candidate_dirs() -> list[str]:
+    """Return the directories to try, the ``FREECAD_LIB`` variable first.
+
+    Returns
+    -------
+    list of str
+        Existing directories, without duplicates, in the order to try.
+    """
+    dirs: list[str] = []
+    env = os.environ.get("FREECAD_LIB", "")
+    for entry in env.split(os.pathsep) if env else []:
+        if entry:
+            dirs.append(entry)
+    dirs.extend(FREECAD_LIB_CANDIDATES)
+    seen: set[str] = set()
+    result = []
+    for d in dirs:
+        if d not in seen and os.path.isdir(d):
+            seen.add(d)
+            result.append(d)
+    return result
+
+
+def _add_module_dirs(freecad: ModuleType) -> None:
+    """Put FreeCAD's ``Mod`` directories on ``sys.path`` as FreeCAD itself does.
+
+    When FreeCAD is imported from a plain Python, its start-up only scans
+    ``<home>/Mod``; packaged installations keep the Python workbenches (for
+    example ``PartDesign``, needed to create or load bodies) under the
+    resource directory instead.
+
+    Parameters
+    ----------
+    freecad : module
+        The imported ``FreeCAD`` module.
+    """
+    roots = []
+    for getter in ("getHomePath", "getResourceDir"):
+        func = getattr(freecad, getter, None)
+        if func is None:
+            continue
+        try:
+            roots.append(os.path.join(func(), "Mod"))
+        except Exception:  # noqa: BLE001 - never fail the import on this
+            continue
+    for root in roots:
+        if not os.path.isdir(root):
+            continue
+        entries = [root]
+        entries.extend(
+            os.path.join(root, d) for d in sorted(os.listdir(root)) if os.path.isdir(os.path.join(root, d))
+        )
+        for entry in entries:
+            if entry not in sys.path:
+                sys.path.append(entry)
+
+
+def import_freecad() -> ModuleType:
+    """Import FreeCAD, extending ``sys.path`` with known locations if needed.
+
+    Inside FreeCAD (GUI or ``freecadcmd``) the module is already importable.
+    From a plain ``python3`` the directory holding ``FreeCAD.so`` is looked
+    up in the ``FREECAD_LIB`` environment variable (``os.pathsep``-separated
+    list) and then in the usual installation directories; FreeCAD's ``Mod``
+    directories are then added too, so that Python workbenches such as
+    PartDesign load as they do inside FreeCAD.
+
+    Returns
+    -------
+    module
+        The ``FreeCAD`` module.
+
+    Raises
+    ------
+    InputError
+        If FreeCAD cannot be imported from any of the candidate directories.
+    """
+    try:
+        import FreeCAD  # type: ignore[import-not-found]
+
+        return FreeCAD
+    except ImportError:
+        pass
+    tried = []
+    for directory in _candidate_dirs():
+        tried.append(directory)
+        if directory not in sys.path:
+            sys.path.append(directory)
+        try:
+            import FreeCAD  # type: ignore[import-not-found]
+        except ImportError:
+            continue
+        _add_module_dirs(FreeCAD)
+        return FreeCAD
+    where = ", ".join(tried) if tried else "none of the usual directories exist"
+    raise InputError(
+        "FreeCAD could not be imported. Run this from FreeCAD's Python "
+        "(freecadcmd) or set FREECAD_LIB to the directory that contains "
+        f"FreeCAD.so (tried: {where})."
+    )
+
+
+__all__ = ["import_freecad", "FREECAD_LIB_CANDIDATES"]

@@ -1,0 +1,154 @@
+"""Writing fixtures and fall-down motions back into a FreeCAD document."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+import FreeCAD as App
+import Part
+
+from ..core.errors import InputError
+from . import objects
+from .objects import FixelProxy, FixtureProxy, MotionArrowProxy, RESULT_ROLE
+
+
+def find_results(doc) -> list:
+    """Result groups made by the workbench in ``doc``."""
+    return [o for o in doc.Objects if getattr(o, "Role", "") == RESULT_ROLE]
+
+
+def clear_results(doc) -> int:
+    """Remove every result group and its children; returns the count removed."""
+    names: list[str] = []
+    for grp in find_results(doc):
+        names.extend(o.Name for o in grp.Group)
+        names.append(grp.Name)
+    for name in names:
+        if doc.getObject(name) is not None:
+            doc.removeObject(name)
+    return len(names)
+
+
+def _sizes(run) -> tuple[float, float]:
+    sizes = [p.size for p in run.analysis.assembly.parts if not p.fixed] or [1.0]
+    s = float(np.median(sizes))
+    tip = float(run.settings.get("tip_radius_mm") or 0.0)
+    return 0.25 * s, max(tip, 0.025 * s)
+
+
+def write_results(doc, run, *, label: str = "Fixture") -> object:
+    """Replace the document's previous result with this run's.
+
+    Parameters
+    ----------
+    doc : App.Document
+    run : fixturing.api.Run
+    label : str
+
+    Returns
+    -------
+    App.DocumentObject
+        The new result group.
+    """
+    clear_results(doc)
+    res, syn = run.analysis, run.synthesis
+    grp = doc.addObject("App::DocumentObjectGroupPython", "Fixture")
+    FixtureProxy(grp)
+    grp.Label = label
+    grp.Mode = syn.mode if syn is not None else str(run.settings.get("mode") or "analysis")
+    grp.VerdictBefore = res.verdict
+    grp.VerdictAfter = syn.verification.verdict if syn is not None and syn.verification else res.verdict
+    grp.Summary = syn.message if syn is not None else res.summary()
+    grp.Verified = bool(syn.ok) if syn is not None else res.verdict != "unstable"
+    grp.TotalForce = float(syn.total_force) if syn is not None else 0.0
+    grp.GapTolerance = float(res.tolerances.gap)
+    pin_len, pin_r = _sizes(run)
+    objs_by_part = _objects_by_part(doc, run)
+    children = []
+    if syn is not None:
+        for k, f in enumerate(syn.fixels, 1):
+            ob = doc.addObject("Part::FeaturePython", f"Fixel{k:03d}")
+            FixelProxy(ob)
+            part = res.assembly.parts[f.part]
+            ob.Label = f"Fixel{k:03d} {part.label}.{f.face}"
+            target = objs_by_part.get(f.part)
+            if target is not None:
+                ob.Part = target[0]
+                ob.SubPath = target[1]
+            ob.PartName = part.name
+            ob.Face = f.face
+            ob.Point = objects._vec(f.point)
+            ob.Normal = objects._vec(f.normal)
+            ob.Force = float(f.force)
+            ob.PinLength = pin_len
+            ob.PinRadius = pin_r
+            children.append(ob)
+    st = res.stability
+    if st.motion:
+        for m in st.motion:
+            part = res.assembly.parts[m.part]
+            if np.linalg.norm(m.v) < 1e-9:
+                continue
+            ob = doc.addObject("Part::FeaturePython", "FallArrow")
+            MotionArrowProxy(ob)
+            ob.Label = f"Falls: {part.label}"
+            target = objs_by_part.get(m.part)
+            if target is not None:
+                ob.Part = target[0]
+            ob.PartName = part.name
+            ob.Start = objects._vec(part.com)
+            ob.Velocity = objects._vec(m.v)
+            ob.AngularVelocity = objects._vec(m.w)
+            ob.ArrowLength = 2.0 * pin_len * float(np.linalg.norm(m.v))
+            ob.ArrowRadius = pin_r * 0.6
+            children.append(ob)
+    grp.Group = children
+    doc.recompute()
+    if App.GuiUp:
+        from ..gui import viewproviders
+
+        viewproviders.attach(grp, run)
+    return grp
+
+
+def _objects_by_part(doc, run) -> dict:
+    """Part index -> (document object, selection sub-path) of its solid."""
+    out = {}
+    for i, rec in enumerate(run.records):
+        obj = getattr(rec, "obj", None)
+        if obj is None or getattr(obj, "Document", None) is not doc:
+            continue
+        out[i] = (obj, getattr(rec, "subpath", ""))
+    return out
+
+
+def save_with_results(run, path) -> Path:
+    """Save a copy of the run's document with the result in it.
+
+    The input file is not changed: the document is saved under ``path``.
+    For STEP input a new document is made from the solids.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".fcstd":
+        raise InputError(f"--save needs a .FCStd file name, got {path.name}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    doc = run.doc
+    made = False
+    if doc is None:
+        doc = App.newDocument("FixturingResult")
+        made = True
+        for rec, part in zip(run.records, run.analysis.assembly.parts):
+            ob = doc.addObject("Part::Feature", part.name.replace("#", "_"))
+            ob.Shape = rec.solid
+            ob.Label = part.label
+            ob.addProperty("App::PropertyBool", "Fixed", "Fixturing", "Part does not move")
+            ob.Fixed = part.fixed
+            rec.obj = ob
+    write_results(doc, run)
+    doc.saveAs(os.fspath(path.resolve()))
+    if made:
+        App.closeDocument(doc.Name)
+    return path

@@ -1,0 +1,141 @@
+"""Command line: ``python -m fixturing analyze|fixture INPUT ...``.
+
+Human-readable lines go to standard output; machine-readable results only
+to the files named by ``--json`` / ``--csv`` (HiGHS may print on stdout).
+Exit codes: 0 a verdict (and, for ``fixture``, a verified fixture or none
+needed); 2 bad input; 3 no fixture could be found or verified; 1 an
+unexpected error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+from pathlib import Path
+
+from .core.errors import FixturingError, InputError
+
+EXIT_OK = 0
+EXIT_ERROR = 1
+EXIT_INPUT = 2
+EXIT_NO_FIXTURE = 3
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("input", help="a .FCStd document or a .step/.stp file")
+    p.add_argument("--fixed", nargs="+", default=[], metavar="NAME",
+                   help="parts that do not move (object Name or Label)")
+    p.add_argument("--density", type=float, default=None, metavar="KG_M3",
+                   help="density for parts without Mass/Density (default 7850)")
+    p.add_argument("--gravity", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                   help="gravity in m/s^2 (default 0 0 -9.80665)")
+    p.add_argument("--tolerance", type=float, default=None, metavar="MM",
+                   help="contact gap tolerance in mm (default: 1e-5 of the model size)")
+    p.add_argument("--solver", choices=["highspy", "scipy"], default=None,
+                   help="LP backend (default: highspy if installed)")
+    p.add_argument("--json", type=Path, default=None, metavar="OUT.json", help="write results as JSON")
+    p.add_argument("--report", type=Path, default=None, metavar="OUT.html", help="write an HTML report")
+    p.add_argument("--csv", type=Path, default=None, metavar="OUT.csv",
+                   help="write fixels (fixture) or contact forces (analyze) as CSV")
+    p.add_argument("--debug", action="store_true", help="show tracebacks of unexpected errors")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``python -m fixturing``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m fixturing",
+        description="Stability analysis and fixture synthesis for FreeCAD assemblies.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    a = sub.add_parser("analyze", help="does the assembly stand under gravity?")
+    _common(a)
+    f = sub.add_parser("fixture", help="find fixels that hold the assembly")
+    _common(f)
+    f.add_argument("--forbid", nargs="+", default=[], metavar="PART[.FaceN]",
+                   help="parts or faces where no fixel may go")
+    f.add_argument("--approach", nargs="+", default=[], metavar="SIDE",
+                   help="allowed approach sides: below above sides +X -X +Y -Y +Z -Z (default all)")
+    f.add_argument("--mode", default=None, help="gravity, robust (default) or immobilise")
+    f.add_argument("--fewest", action="store_true", help="fewest fixels (mixed-integer program)")
+    f.add_argument("--tip-radius", type=float, default=None, metavar="MM", help="fixel tip radius")
+    f.add_argument("--clearance", type=float, default=None, metavar="MM",
+                   help="free approach length along the face normal")
+    f.add_argument("--disturbance", type=float, default=None, metavar="FRACTION",
+                   help="robust mode: disturbance as a fraction of each part's weight (default 0.1)")
+    f.add_argument("--time-limit", type=float, default=None, metavar="S", help="MIP time limit")
+    f.add_argument("--save", type=Path, default=None, metavar="OUT.FCStd",
+                   help="save a copy of the document with the fixture in it")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        from . import api
+
+        if args.command == "analyze":
+            return _analyze(api, args)
+        return _fixture(api, args)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except FixturingError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    except Exception as exc:  # noqa: BLE001 - the CLI never shows a bare traceback
+        if args.debug:
+            traceback.print_exc()
+        print(f"error: unexpected {type(exc).__name__}: {exc} (run with --debug for details)",
+              file=sys.stderr)
+        return EXIT_ERROR
+
+
+def _options(args) -> dict:
+    return {
+        "fixed": args.fixed, "density": args.density, "gravity": args.gravity,
+        "tolerance": args.tolerance, "backend": args.solver,
+    }
+
+
+def _analyze(api, args) -> int:
+    run = api.analyze_path(args.input, **_options(args))
+    res = run.analysis
+    print(f"{Path(args.input).name}: {res.summary()}")
+    print(f"  {len(res.assembly.parts)} parts, {len(res.contacts)} contacts, gap tolerance {res.tolerances.gap:.3g} mm")
+    for w in res.warnings:
+        print(f"  warning: {w}")
+    api.write_outputs(run, json_path=args.json, report=args.report, csv_path=args.csv)
+    return EXIT_OK
+
+
+def _fixture(api, args) -> int:
+    opts = _options(args)
+    opts.update({
+        "forbid": args.forbid, "approach": args.approach, "mode": args.mode,
+        "fewest": args.fewest, "tip_radius": args.tip_radius, "clearance": args.clearance,
+        "disturbance": args.disturbance, "time_limit": args.time_limit,
+    })
+    run = api.fixture_path(args.input, **opts)
+    res, syn = run.analysis, run.synthesis
+    print(f"{Path(args.input).name}: before: {res.summary()}")
+    if syn is None:
+        print("  no fixture needed")
+    else:
+        print(f"  mode {syn.mode}{' (fewest)' if syn.fewest else ''}: {syn.message}")
+        for k, f in enumerate(syn.fixels, 1):
+            part = res.assembly.parts[f.part]
+            print(f"  fixel {k}: {part.label}.{f.face} at ({f.point[0]:.2f}, {f.point[1]:.2f}, "
+                  f"{f.point[2]:.2f}) mm, {f.force:.4g} N")
+        if syn.verification is not None:
+            print(f"  after: {syn.verification.verdict}")
+    api.write_outputs(run, json_path=args.json, report=args.report, csv_path=args.csv, save=args.save)
+    if syn is not None and not syn.ok:
+        return EXIT_NO_FIXTURE
+    return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""Reports of an analysis or fixture: pictures, HTML and CSV."""

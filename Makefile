@@ -29,6 +29,10 @@ demo: setup
 		--report $(OUT)/report.html \
 		--csv $(OUT)/fixels.csv \
 		--save $(OUT)/fixtured.FCStd
+	$(PYTHON) -m fixturing fixture $(EXAMPLE) --mode gravity --forbid Table.Face1 \
+		--json $(OUT)/tabletop_forbidden.json \
+		--report $(OUT)/tabletop_forbidden.html
+	@echo "demo: results in $(OUT)/"
 
 test: test-core test-gui
 

@@ -307,41 +307,57 @@ def _vertex_on_face(pv: Part, pf: Part, gf: _Geom, tol, sin_tol, col, *, flip: b
             col.add(-n, point, "vertex", face.name, "")
 
 
+def _edge_arrays(part: Part) -> tuple[np.ndarray, np.ndarray]:
+    """End points of a part's straight edges as two (e, 3) arrays (cached)."""
+    cache = getattr(part, "_edge_cache", None)
+    if cache is None or len(cache[0]) != len(part.edges):
+        a0 = np.array([e.a for e in part.edges]).reshape(-1, 3)
+        a1 = np.array([e.b for e in part.edges]).reshape(-1, 3)
+        cache = (a0, a1)
+        object.__setattr__(part, "_edge_cache", cache)
+    return cache
+
+
+def _edges_near(a0, a1, box, gap) -> np.ndarray:
+    lo = np.minimum(a0, a1)
+    hi = np.maximum(a0, a1)
+    return np.nonzero(np.all((lo <= box[3:] + gap) & (hi >= box[:3] - gap), axis=1))[0]
+
+
 def _edge_edge(pa: Part, pb: Part, tol, sin_tol, col) -> None:
     if not pa.edges or not pb.edges:
         return
-    ea = [e for e in pa.edges if _near_box(e, pb.bbox, tol.gap)]
-    eb = [e for e in pb.edges if _near_box(e, pa.bbox, tol.gap)]
-    if not ea or not eb:
+    A0, A1 = _edge_arrays(pa)
+    B0, B1 = _edge_arrays(pb)
+    ka = _edges_near(A0, A1, pb.bbox, tol.gap)
+    kb = _edges_near(B0, B1, pa.bbox, tol.gap)
+    if not len(ka) or not len(kb):
         return
-    a0 = np.array([e.a for e in ea]); a1 = np.array([e.b for e in ea])
-    b0 = np.array([e.a for e in eb]); b1 = np.array([e.b for e in eb])
-    ia, ib = np.meshgrid(np.arange(len(ea)), np.arange(len(eb)), indexing="ij")
+    ia, ib = np.meshgrid(ka, kb, indexing="ij")
     ia, ib = ia.ravel(), ib.ravel()
-    s, t, dist = segment_closest(a0[ia], a1[ia], b0[ib], b1[ib])
-    la = np.linalg.norm(a1 - a0, axis=1)[ia]
-    lb = np.linalg.norm(b1 - b0, axis=1)[ib]
+    a0, a1, b0, b1 = A0[ia], A1[ia], B0[ib], B1[ib]
+    da, db = a1 - a0, b1 - b0
+    cr = np.cross(da, db)
+    la = np.linalg.norm(da, axis=1)
+    lb = np.linalg.norm(db, axis=1)
+    crossing = np.linalg.norm(cr, axis=1) > sin_tol * la * lb  # parallel: faces/vertices cover it
+    if not np.any(crossing):
+        return
+    ia, ib, cr = ia[crossing], ib[crossing], cr[crossing]
+    s, t, dist = segment_closest(A0[ia], A1[ia], B0[ib], B1[ib])
+    la, lb = la[crossing], lb[crossing]
     inner = (s * la > tol.gap) & ((1 - s) * la > tol.gap) & (t * lb > tol.gap) & ((1 - t) * lb > tol.gap)
-    ok = np.nonzero((dist <= tol.gap) & inner)[0]
-    for k in ok:
-        A, B = ea[ia[k]], eb[ib[k]]
-        da, db = unit(A.b - A.a), unit(B.b - B.a)
-        cr = np.cross(da, db)
-        if np.linalg.norm(cr) < sin_tol:
-            continue  # parallel edges: covered by face and vertex contacts
-        n = unit(cr)
+    for k in np.nonzero((dist <= tol.gap) & inner)[0]:
+        A, B = pa.edges[ia[k]], pb.edges[ib[k]]
+        n = cr[k] / np.linalg.norm(cr[k])
+        if any(abs(float(h.normal @ n)) >= col.cos_tol for h in col.hits):
+            continue  # both edges lie in a face contact already found
         point = 0.5 * (A.a + (A.b - A.a) * s[k] + B.a + (B.b - B.a) * t[k])
         for sign in (1.0, -1.0):
             m = sign * n
             if in_cone_2(-m, A.face_normals) and in_cone_2(m, B.face_normals):
                 col.add(m, point, "edge")
                 break
-
-
-def _near_box(edge, box, gap) -> bool:
-    lo = np.minimum(edge.a, edge.b)
-    hi = np.maximum(edge.a, edge.b)
-    return bool(np.all(lo <= box[3:] + gap) and np.all(hi >= box[:3] - gap))
 
 
 def _convex(face: CurvedFace) -> bool:

@@ -61,12 +61,9 @@ def hull_2d(points: np.ndarray, eps: float = 1e-12) -> np.ndarray:
             upper.pop()
         upper.append(int(i))
     hull = lower[:-1] + upper[:-1]
-    # Drop exact duplicates (all points identical after the first pass).
-    seen: list[int] = []
-    for i in hull:
-        if not any(np.allclose(pts[i], pts[j], atol=span * 1e-12) for j in seen):
-            seen.append(i)
-    return np.array(seen, dtype=int)
+    if len(hull) == 2 and np.allclose(pts[hull[0]], pts[hull[1]], atol=span * 1e-12):
+        hull = hull[:1]
+    return np.array(hull, dtype=int)
 
 
 def hull_points_along(points: np.ndarray, normal: np.ndarray) -> np.ndarray:

@@ -149,9 +149,10 @@ def analyze(
         return StabilityResult(UNSTABLE, None, float("nan"), motion, rate, [], [], wm, solves)
     # No energy-lowering motion exists (Farkas); look for zero-work motions.
     free = describe_free_motions(assembly, wm, tol)
-    coupled = zero_work_parts(wm, tol, solves, backend)
-    described = {f.part for f in free}
-    coupled = [p for p in coupled if p not in described]
+    coupled: list[int] = []
+    if not free:
+        # Only a motion of several parts together can still cost no work.
+        coupled = zero_work_parts(wm, tol, solves, backend)
     verdict = NEUTRAL if (free or coupled) else STABLE
     return StabilityResult(verdict, forces * wm.force_scale, residual, [], 0.0, free, coupled, wm, solves)
 

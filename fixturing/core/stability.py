@@ -29,6 +29,11 @@ UNSTABLE = "unstable"
 
 _AXES = "XYZ"
 
+#: Kind of a free motion that moves no material (a body of revolution
+#: turning about its own axis); reported, but it does not make a verdict
+#: neutral.
+OWN_AXIS = "own-axis"
+
 
 @dataclass
 class PartMotion:
@@ -149,11 +154,12 @@ def analyze(
         return StabilityResult(UNSTABLE, None, float("nan"), motion, rate, [], [], wm, solves)
     # No energy-lowering motion exists (Farkas); look for zero-work motions.
     free = describe_free_motions(assembly, wm, tol)
+    real = [f for f in free if f.kind != OWN_AXIS]
     coupled: list[int] = []
-    if not free:
+    if not real:
         # Only a motion of several parts together can still cost no work.
         coupled = zero_work_parts(wm, tol, solves, backend)
-    verdict = NEUTRAL if (free or coupled) else STABLE
+    verdict = NEUTRAL if (real or coupled) else STABLE
     return StabilityResult(verdict, forces * wm.force_scale, residual, [], 0.0, free, coupled, wm, solves)
 
 
@@ -193,6 +199,22 @@ def _motion_lp(wm: WrenchModel, objective_g: float, l1: float, extra_rows=None):
     return c, A, b, np.zeros(2 * nq), np.ones(2 * nq)
 
 
+def _spin_rows(wm: WrenchModel, n_cols: int, split: bool) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Rows ``+-(axis . w_p) <= 0`` that forbid spinning symmetric parts."""
+    rows, cols, vals = [], [], []
+    r = 0
+    nq = len(wm.g)
+    for p, axis in wm.spin_axes.items():
+        r0 = wm.row_of_part[p] + 3
+        for sign in (1.0, -1.0):
+            for k in range(3):
+                rows.append(r); cols.append(r0 + k); vals.append(sign * axis[k])
+                if split:
+                    rows.append(r); cols.append(nq + r0 + k); vals.append(-sign * axis[k])
+            r += 1
+    return sp.csr_matrix((vals, (rows, cols)), shape=(r, n_cols)), np.zeros(r)
+
+
 def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=None):
     """Velocity formulation: a clean energy-lowering motion, or ``[]``.
 
@@ -205,7 +227,7 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
     nq = len(wm.g)
     if nq == 0:
         return [], 0.0
-    c, A, b, lo, hi = _motion_lp(wm, 1.0, 0.0)
+    c, A, b, lo, hi = _motion_lp(wm, 1.0, 0.0, _spin_rows(wm, 2 * nq, True) if wm.spin_axes else None)
     res = lp.solve(c, A_ub=A, b_ub=b, lb=lo, ub=hi, backend=backend)
     solves.append(_stat("velocity", res))
     if not res.ok:
@@ -216,7 +238,12 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
         return [], best
     # Second pass: the smallest motion (L1) that keeps most of the energy rate.
     row = sp.csr_matrix(np.concatenate([-wm.g, wm.g])[None, :])
-    c2, A2, b2, lo, hi = _motion_lp(wm, 0.0, 1.0, (row, np.array([0.9 * best])))
+    extra_b = np.array([0.9 * best])
+    if wm.spin_axes:
+        srows, sb = _spin_rows(wm, 2 * nq, True)
+        row = sp.vstack([row, srows], format="csr")
+        extra_b = np.concatenate([extra_b, sb])
+    c2, A2, b2, lo, hi = _motion_lp(wm, 0.0, 1.0, (row, extra_b))
     res2 = lp.solve(c2, A_ub=A2, b_ub=b2, lb=lo, ub=hi, backend=backend)
     solves.append(_stat("velocity-clean", res2))
     x = res2.x if res2.ok else res.x
@@ -249,7 +276,8 @@ def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None
     rng = np.random.default_rng(12345)
     t = rng.normal(size=nq)
     WT = wm.W.T.tocsr()
-    A = sp.vstack([-WT, sp.csr_matrix(-wm.g[None, :]), sp.csr_matrix(wm.g[None, :])], format="csr")
+    A = sp.vstack([-WT, sp.csr_matrix(-wm.g[None, :]), sp.csr_matrix(wm.g[None, :]),
+                   _spin_rows(wm, nq, False)[0]], format="csr")
     b = np.zeros(A.shape[0])
     moving: set[int] = set()
     for sign in (1.0, -1.0):
@@ -287,10 +315,17 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
         M = block[nz].toarray()
         g = wm.g[r0:r0 + 6]
         rows = np.vstack([M, g[None, :]]) if len(M) else g[None, :]
+        if p in wm.spin_axes:
+            rows = np.vstack([rows, np.r_[np.zeros(3), wm.spin_axes[p]][None, :]])
         _, s, vt = np.linalg.svd(rows, full_matrices=True)
         rank = int(np.sum(s > 1e-9 * max(s.max(), 1.0)))
         basis = vt[rank:]
         out.extend(_words_for_basis(p, basis, wm))
+        if p in wm.spin_axes:
+            axis = _snap(wm.spin_axes[p])
+            down = g[:3] / max(np.linalg.norm(g[:3]), 1e-300)
+            verb = "spin" if abs(axis @ down) > 1 - 1e-6 else "roll"
+            out.append(FreeMotion(p, OWN_AXIS, axis, f"{verb} about {_axis_word(axis)} (its own axis)"))
         # One-sided freedoms along the coordinate axes.
         for k in range(3):
             for sgn in (1.0, -1.0):

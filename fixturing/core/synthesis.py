@@ -28,7 +28,7 @@ from . import lp
 from .errors import InputError
 from .model import Assembly, Contact
 from .regions import CandidateSet, Region
-from .stability import NEUTRAL, STABLE, StabilityResult, analyze
+from .stability import NEUTRAL, OWN_AXIS, STABLE, StabilityResult, analyze
 from .tolerance import Tolerances
 from .wrench import build_wrench, point_columns, scales
 
@@ -155,7 +155,8 @@ class SynthesisSettings:
             raise InputError(f"disturbance must be between 0 and 10 (fraction of the weight), got {self.disturbance}")
 
 
-def load_cases(assembly: Assembly, wm_g: np.ndarray, row_of: dict, settings: SynthesisSettings, L: float, F: float):
+def load_cases(assembly: Assembly, wm_g: np.ndarray, row_of: dict, settings: SynthesisSettings,
+               L: float, F: float, spin_axes: dict | None = None):
     """Scaled external wrenches ``g`` the fixture must hold, one per case.
 
     The first case is gravity.  Robust mode adds, for every part at once,
@@ -178,6 +179,12 @@ def load_cases(assembly: Assembly, wm_g: np.ndarray, row_of: dict, settings: Syn
                 else:
                     mag = 1.0
                 d[r0 + k] = sign * mag
+            for p, axis in (spin_axes or {}).items():
+                # A body of revolution needs no (and gets no) hold about its axis.
+                r0 = row_of[p] + 3
+                d[r0:r0 + 3] -= (d[r0:r0 + 3] @ axis) * axis
+            if not np.any(np.abs(d) > 1e-12):
+                continue
             name = ("F" if k < 3 else "M") + "XYZ"[k % 3] + ("+" if sign > 0 else "-")
             base = wm_g if settings.mode == "robust" else np.zeros_like(wm_g)
             cases.append((name, base + d))
@@ -350,7 +357,7 @@ def synthesize(
         raise InputError("no face is open for fixels (" + "; ".join(reasons) + ")")
     L, F = scales(assembly)
     wm0 = build_wrench(assembly, contacts)
-    cases = load_cases(assembly, wm0.g, wm0.row_of_part, settings, L, F)
+    cases = load_cases(assembly, wm0.g, wm0.row_of_part, settings, L, F, wm0.spin_axes)
     solves: list[dict] = []
     kept: list[Fixel] = []
     mip_gap = 0.0
@@ -522,6 +529,7 @@ def verify(
         level = not st.coupled_free and all(
             (fm.kind in ("slide", "move-away") and abs(fm.direction @ down) < 1e-6)
             or (fm.kind == "spin" and abs(abs(fm.direction @ down) - 1.0) < 1e-6)
+            or fm.kind == OWN_AXIS
             for fm in st.free
         )
         ok_verdict = level

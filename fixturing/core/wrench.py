@@ -10,12 +10,13 @@ scaled by ``F``, a typical part weight, so that the unknowns are of order one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 
 from .model import Assembly, Contact
+from .symmetry import symmetry_axis
 
 
 @dataclass
@@ -39,6 +40,10 @@ class WrenchModel:
         ``L`` in mm.
     force_scale : float
         ``F`` in N.
+    spin_axes : dict
+        Part index -> unit axis of rotational symmetry through its centre of
+        mass; spinning about it moves nothing and is left out of the motion
+        analysis.
     """
 
     W: sp.csc_matrix
@@ -49,6 +54,7 @@ class WrenchModel:
     point_xyz: np.ndarray
     length_scale: float
     force_scale: float
+    spin_axes: dict = field(default_factory=dict)
 
     @property
     def n_points(self) -> int:
@@ -136,4 +142,6 @@ def build_wrench(assembly: Assembly, contacts: list[Contact]) -> WrenchModel:
         point_contact=np.array(point_contact, dtype=int),
         point_xyz=np.vstack(xyz) if xyz else np.zeros((0, 3)),
         length_scale=L, force_scale=F,
+        spin_axes={p: ax for p in movable
+                   if (ax := symmetry_axis(assembly.parts[p])) is not None},
     )

@@ -453,7 +453,8 @@ def render_assembly(
         sm = ScalarMappable(norm=Normalize(vlo, vhi), cmap=cmap)
         cax = fig.add_axes([0.885, 0.18, 0.022, 0.6])
         bar = fig.colorbar(sm, cax=cax)
-        bar.set_label("fixel force [N]", fontsize=9)
+        all_zero = max(forces) <= 0
+        bar.set_label("fixel force [N]" + (" (all zero under gravity)" if all_zero else ""), fontsize=9)
         bar.ax.tick_params(labelsize=8)
         handles.append(Line2D([], [], color=colors[int(np.argmax(forces))], lw=3, marker="o", ms=5,
                               mec="black", label=f"fixel ({len(fixels)})"))

@@ -148,6 +148,8 @@ def save_with_results(run, path) -> Path:
             ob.Fixed = part.fixed
             rec.obj = ob
     write_results(doc, run)
+    if path.exists():
+        path.unlink()  # overwrite without leaving FreeCAD's numbered backup next to it
     doc.saveAs(os.fspath(path.resolve()))
     if made:
         App.closeDocument(doc.Name)

@@ -19,7 +19,7 @@ next), ``immobilise`` (every direction of force and moment: form closure).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -33,6 +33,12 @@ from .tolerance import Tolerances
 from .wrench import build_wrench, point_columns, scales
 
 MODES = ("gravity", "robust", "immobilise")
+
+#: ``parametric``: force c and moments ds = s c, dt = t c per region (the
+#: seed's linearisation, the reference).  ``vertex``: one force per region
+#: corner (any point of a convex region is a convex combination of its
+#: corners); the same optimum with more columns and no half-plane rows.
+FORMS = ("parametric", "vertex")
 
 
 @dataclass
@@ -140,6 +146,8 @@ class SynthesisSettings:
         Weight of the pull towards region centres (relative to force).
     time_limit : float
         MIP time limit in seconds.
+    form : str
+        ``parametric`` (default) or ``vertex``, see :data:`FORMS`.
     """
 
     mode: str = "robust"
@@ -147,8 +155,11 @@ class SynthesisSettings:
     disturbance: float = 0.1
     tie_break: float = 1e-3
     time_limit: float = 30.0
+    form: str = "parametric"
 
     def __post_init__(self) -> None:
+        if self.form not in FORMS:
+            raise InputError(f"unknown fixel form {self.form!r}: use one of {', '.join(FORMS)}")
         if self.mode not in MODES:
             raise InputError(f"unknown mode {self.mode!r}: use one of {', '.join(MODES)}")
         if not (0 < self.disturbance < 10):
@@ -298,6 +309,51 @@ def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewe
     return res, base, nr, sbase, ns
 
 
+def _solve_case_vertex(prob: _Problem, g: np.ndarray, backend):
+    """The vertex form: forces on every corner of every region (no tie-break)."""
+    n_rows = len(prob.wm.g)
+    cols = [prob.wm.W]
+    owner = []
+    for k, reg in enumerate(prob.regions):
+        r0 = prob.wm.row_of_part[reg.part]
+        pts = np.array([reg.point(*st) for st in reg.polygon])
+        block = point_columns(pts, reg.normal, prob.assembly.parts[reg.part].com, prob.L)
+        full = sp.lil_matrix((n_rows, len(pts)))
+        full[r0:r0 + 6, :] = block
+        cols.append(full.tocsc())
+        owner.extend([k] * len(pts))
+    for smp in prob.samples:
+        r0 = prob.wm.row_of_part[smp.part]
+        full = sp.lil_matrix((n_rows, 1))
+        full[r0:r0 + 6, 0] = point_columns(smp.point[None], smp.normal,
+                                           prob.assembly.parts[smp.part].com, prob.L)
+        cols.append(full.tocsc())
+        owner.append(-1)
+    A = sp.hstack(cols, format="csc")
+    c = np.r_[np.zeros(prob.wm.n_points), np.ones(len(owner))]
+    res = lp.solve(c, A_eq=A, b_eq=-g, backend=backend)
+    return res, np.array(owner, dtype=int)
+
+
+def _extract_vertex(prob: _Problem, x: np.ndarray, owner: np.ndarray, threshold: float) -> list[Fixel]:
+    lam = x[prob.wm.n_points:]
+    out = []
+    cmax = max(float(lam.max(initial=0.0)), 1e-300)
+    for k, reg in enumerate(prob.regions):
+        w = lam[owner == k]
+        ck = float(w.sum())
+        if ck <= threshold * cmax:
+            continue
+        st = (w @ reg.polygon) / ck
+        out.append(Fixel(reg.part, reg.face, reg.point(*st), reg.normal.copy(), ck * prob.F,
+                         prob.region_ids[k], st))
+    smp_lam = lam[owner == -1]
+    for smp, ck in zip(prob.samples, smp_lam):
+        if ck > threshold * cmax:
+            out.append(Fixel(smp.part, smp.face, smp.point.copy(), smp.normal.copy(), ck * prob.F, -1))
+    return out
+
+
 def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: float) -> list[Fixel]:
     out = []
     cmax = max(float(np.max(x[base:base + nr], initial=0)), float(np.max(x[sbase:sbase + ns], initial=0)), 1e-300)
@@ -364,7 +420,11 @@ def synthesize(
     joint = settings.fewest and len(cases) > 1
     for name, g in cases:
         prob = _Problem(assembly, contacts, candidates, kept)
-        res, base, nr, sbase, ns = _solve_case(prob, g, settings, settings.fewest and not joint, backend)
+        vertex = settings.form == "vertex" and not settings.fewest
+        if vertex:
+            res, owner = _solve_case_vertex(prob, g, backend)
+        else:
+            res, base, nr, sbase, ns = _solve_case(prob, g, settings, settings.fewest and not joint, backend)
         solves.append(_stat(name, res))
         if res.status == lp.INFEASIBLE or not res.ok:
             unheld = _unheld_parts(assembly, contacts, candidates, g, settings, backend, kept)
@@ -377,7 +437,10 @@ def synthesize(
                                    solves, message=msg, seconds=time.perf_counter() - t_start,
                                    n_regions=len(candidates.regions), n_samples=len(candidates.samples))
         mip_gap = max(mip_gap, res.mip_gap)
-        new = _extract(prob, res.x, base, nr, sbase, ns, 1e-7)
+        if vertex:
+            new = _extract_vertex(prob, res.x, owner, 1e-7)
+        else:
+            new = _extract(prob, res.x, base, nr, sbase, ns, 1e-7)
         kept.extend(_merge_new(new, kept, tol))
     lp_count = None
     if joint:
@@ -491,7 +554,7 @@ def _unheld_parts(assembly, contacts, candidates, g, settings, backend, kept) ->
     """Parts that cannot be held even when every other part is held rigidly."""
     out = []
     for p in assembly.movable:
-        sub_parts = [q.__class__(**{**q.__dict__, "fixed": q.fixed or (i != p)}) for i, q in enumerate(assembly.parts)]
+        sub_parts = [replace(q, fixed=q.fixed or (i != p)) for i, q in enumerate(assembly.parts)]
         sub = Assembly(sub_parts, assembly.gravity)
         prob = _Problem(sub, contacts, candidates, [k for k in kept if k.part == p])
         r0 = build_wrench(assembly, contacts).row_of_part[p]

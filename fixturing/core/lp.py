@@ -135,8 +135,9 @@ def solve(
     integrality: np.ndarray | None = None,
     time_limit: float | None = None,
     backend: str | None = None,
+    hessian_diag: np.ndarray | None = None,
 ) -> LPResult:
-    """Minimise ``c @ x`` subject to linear constraints and bounds.
+    """Minimise ``c @ x (+ x @ diag(h) @ x / 2)`` subject to linear constraints and bounds.
 
     Parameters
     ----------
@@ -154,6 +155,9 @@ def solve(
         Seconds.
     backend : {"highspy", "scipy"}, optional
         Force a backend; default is highspy when available.
+    hessian_diag : (n,) array, optional
+        Diagonal of a convex quadratic term (HiGHS QP).  Only highspy solves
+        it; with the SciPy backend the term is dropped and the LP is solved.
 
     Returns
     -------
@@ -180,7 +184,7 @@ def solve(
     if use == "highspy":
         if highspy is None:
             raise ImportError("highspy is not installed")
-        res = _solve_highspy(c, A, row_lo, row_hi, lb, ub, integrality, time_limit)
+        res = _solve_highspy(c, A, row_lo, row_hi, lb, ub, integrality, time_limit, hessian_diag)
     else:
         res = _solve_scipy(c, A, row_lo, row_hi, lb, ub, integrality, time_limit)
     res.seconds = time.perf_counter() - t0
@@ -189,7 +193,7 @@ def solve(
     return res
 
 
-def _solve_highspy(c, A, row_lo, row_hi, lb, ub, integrality, time_limit) -> LPResult:
+def _solve_highspy(c, A, row_lo, row_hi, lb, ub, integrality, time_limit, hessian_diag=None) -> LPResult:
     h = _new_highs()
     inf = highspy.kHighsInf
     lp = highspy.HighsLp()
@@ -213,6 +217,11 @@ def _solve_highspy(c, A, row_lo, row_hi, lb, ub, integrality, time_limit) -> LPR
     if time_limit:
         h.setOptionValue("time_limit", float(time_limit))
     h.passModel(lp)
+    if hessian_diag is not None and not is_mip:
+        hd = np.asarray(hessian_diag, dtype=float)
+        nz = np.nonzero(hd)[0].astype(np.int32)
+        start = np.searchsorted(nz, np.arange(len(c) + 1)).astype(np.int32)
+        h.passHessian(len(c), len(nz), highspy.HessianFormat.kTriangular, start, nz, hd[nz])
     h.run()
     model_status = h.getModelStatus()
     status = _highs_table().get(model_status, ERROR)

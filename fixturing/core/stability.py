@@ -29,6 +29,9 @@ UNSTABLE = "unstable"
 
 _AXES = "XYZ"
 
+#: Largest number of contact points whose forces are found by least squares.
+QP_MAX_POINTS = 2000
+
 #: Kind of a free motion that moves no material (a body of revolution
 #: turning about its own axis); reported, but it does not make a verdict
 #: neutral.
@@ -173,7 +176,14 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
         return np.zeros(n), 0.0
     if n == 0:
         return None, float("nan")
-    res = lp.solve(np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend)
+    # Least-squares forces: of the statically indeterminate distributions the
+    # one with the smallest norm (even on a symmetric support), not a vertex
+    # of the force polytope.  The QP costs about twice the LP, so large
+    # models (and SciPy's fallback, which has no QP) solve the LP min sum(c):
+    # any compressive equilibrium certifies the verdict.
+    qp = lp.highspy is not None and backend != "scipy" and n <= QP_MAX_POINTS
+    res = lp.solve(np.zeros(n) if qp else np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend,
+                   hessian_diag=np.ones(n) if qp else None)
     solves.append(_stat("force", res))
     if res.status == lp.INFEASIBLE:
         return None, float("nan")

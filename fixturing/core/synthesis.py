@@ -604,7 +604,7 @@ def verify(
     elif verdict != STABLE:
         msgs.append("the assembly is still unstable with the fixels")
     residual = st.residual if st.forces is not None else float("inf")
-    if st.forces is not None and residual > 1e-6:
+    if st.forces is not None and residual > tol.lp_feasibility:
         msgs.append(f"equilibrium residual {residual:.2e} is too large")
     held = 0
     total = 0
@@ -613,7 +613,7 @@ def verify(
         for name, g in cases:
             total += 1
             res = lp.solve(np.ones(wm.n_points), A_eq=wm.W, b_eq=-g, backend=backend)
-            if res.ok and np.linalg.norm(wm.W @ res.x + g) <= 1e-6 * max(np.linalg.norm(g), 1e-12):
+            if res.ok and np.linalg.norm(wm.W @ res.x + g) <= tol.lp_feasibility * max(np.linalg.norm(g), 1e-12):
                 held += 1
             else:
                 msgs.append(f"load case {name} is not held")
@@ -642,7 +642,7 @@ def verify(
                 on_face = False
                 msgs.append(f"fixel on {part.display}.{f.face} is not on a face sample")
     ok = ok_verdict and on_face and in_region and held == total and not (
-        st.forces is not None and residual > 1e-6)
+        st.forces is not None and residual > tol.lp_feasibility)
     return Verification(ok, verdict, free, residual, held, total, on_face, in_region, msgs)
 
 

@@ -38,7 +38,8 @@ class Run:
         The document's solids (:class:`fixturing.cad.reader.SolidRecord`),
         in the order of ``analysis.assembly.parts``.
     doc : App.Document or None
-        The document (None for STEP input).
+        The document when the run was given an open one; None for files
+        (their document is closed after reading).
     settings : dict
         The options used, for reports.
     """
@@ -58,7 +59,12 @@ def _prefs():
 
 
 def _read(source, fixed, density, gravity):
-    """Assembly, solid records and document from a path or an open document."""
+    """Assembly, solid records, open document (or None) and source name.
+
+    A document opened here from a path is closed again before returning:
+    the solids are copies, and the records remember each object's Name so
+    that results can be written into a fresh copy later.
+    """
     from .cad import import_freecad
 
     import_freecad()
@@ -69,12 +75,14 @@ def _read(source, fixed, density, gravity):
     t0 = time.perf_counter()
     if isinstance(source, (str, os.PathLike)):
         assembly, records, doc = loading.read_path_with_records(os.fspath(source), **kw)
-        name = os.fspath(source)
-    else:
-        assembly, records = loading.read_document_with_records(source, **kw)
-        doc = source
-        name = getattr(source, "FileName", "") or getattr(source, "Name", "")
-    return assembly, records, doc, name, time.perf_counter() - t0
+        loading.remember_names(records)
+        if doc is not None:
+            loading.close_document(doc)
+        return assembly, records, None, os.fspath(source), time.perf_counter() - t0
+    assembly, records = loading.read_document_with_records(source, **kw)
+    loading.remember_names(records)
+    name = getattr(source, "FileName", "") or getattr(source, "Name", "")
+    return assembly, records, source, name, time.perf_counter() - t0
 
 
 def _analysis(source, fixed, density, gravity, tolerance, backend, require_fixed=True):
@@ -91,6 +99,10 @@ def _analysis(source, fixed, density, gravity, tolerance, backend, require_fixed
                        require_fixed=require_fixed, backend=backend, source=name)
     res.timings = {"read_and_face_data": t_read, **res.timings}
     return res, records, doc
+
+
+def _source_path(source) -> str:
+    return os.fspath(source) if isinstance(source, (str, os.PathLike)) else ""
 
 
 def analyze_path(source, *, fixed: Sequence[str] = (), density: float | None = None,
@@ -116,7 +128,7 @@ def analyze_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     """
     res, records, doc = _analysis(source, fixed, density, gravity, tolerance, backend)
     settings = {"fixed": list(fixed), "density": density, "tolerance": tolerance}
-    return Run(res, None, records, doc, settings, str(source) if not hasattr(source, "Name") else "")
+    return Run(res, None, records, doc, settings, _source_path(source))
 
 
 analyze_document = analyze_path
@@ -175,7 +187,7 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     opts = {"mode": mode, "fewest": bool(fewest), "forbid": list(forbid), "approach": list(approach),
             "tip_radius_mm": tip, "clearance_mm": clr or "auto",
             "disturbance": settings.disturbance, "fixed": list(fixed)}
-    run = Run(res, None, records, doc, opts, str(source) if not hasattr(source, "Name") else "")
+    run = Run(res, None, records, doc, opts, _source_path(source))
     if mode == "gravity" and res.verdict != UNSTABLE and not fewest:
         return run
     t0 = time.perf_counter()

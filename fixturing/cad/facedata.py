@@ -406,10 +406,13 @@ def _curved_face(index: int, face: Any, surface: Any, sign: float, deflection: f
             normals.append(sign * nn / length)
     kwargs: dict[str, Any] = {}
     if kind in ("cylinder", "cone"):
+        axis_point, axis_dir = _vec(surface.Center), _vec(surface.Axis)
+        axis_dir = axis_dir / max(float(np.linalg.norm(axis_dir)), 1e-300)
         kwargs = {
-            "axis_point": _vec(surface.Center),
-            "axis_dir": _vec(surface.Axis),
+            "axis_point": axis_point,
+            "axis_dir": axis_dir,
             "radius": float(surface.Radius),
+            "axial_range": _axial_extent(face, axis_point, axis_dir),
         }
     elif kind == "sphere":
         kwargs = {"center": _vec(surface.Center), "radius": float(surface.Radius)}
@@ -420,6 +423,20 @@ def _curved_face(index: int, face: Any, surface: Any, sign: float, deflection: f
         normals=np.array(normals).reshape(-1, 3),
         **kwargs,
     )
+
+
+def _axial_extent(face: Any, axis_point: np.ndarray, axis_dir: np.ndarray) -> np.ndarray | None:
+    """Extent ``(t0, t1)`` of a face along an axis, from its boundary edges."""
+    pts = []
+    for edge in face.Edges:
+        try:
+            pts.extend(_vec(p) for p in edge.discretize(8))
+        except Exception:  # noqa: BLE001 - degenerate (seam-collapsed) edges
+            continue
+    if not pts:
+        return None
+    t = (np.array(pts) - axis_point) @ axis_dir
+    return np.array([float(t.min()), float(t.max())])
 
 
 def _is_straight(curve: Any) -> bool:

@@ -38,8 +38,7 @@ def read_path_with_records(
     """Read a file; returns the assembly, the records and the open document.
 
     STEP/BREP files give ``None`` as document.  A ``.FCStd`` document opened
-    here stays open (hidden) so that results can be written into a copy;
-    close it with :func:`close_document`.
+    here stays open (hidden); close it with :func:`close_document`.
     """
     path = os.fspath(path)
     if not os.path.isfile(path):
@@ -65,7 +64,8 @@ def read_path_with_records(
             doc = FreeCAD.openDocument(path)
     except Exception as exc:  # noqa: BLE001 - FreeCAD raises plain exceptions
         reader._close_new(before)
-        raise InputError(f"cannot open {path}: {exc}") from exc
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise InputError(f"cannot open {path}: {reason}") from exc
     try:
         asm, records = read_document_with_records(doc, fixed_names=fixed_names, density=density,
                                                   gravity=gravity, deflection=deflection)
@@ -73,3 +73,23 @@ def read_path_with_records(
         reader._close_new(before)
         raise
     return asm, records, doc
+
+
+def close_document(doc: Any) -> None:
+    """Close a document (and any it pulled in) if it is still open."""
+    try:
+        name = doc.Name
+    except Exception:  # noqa: BLE001 - already closed
+        return
+    if name in FreeCAD.listDocuments():
+        FreeCAD.closeDocument(name)
+
+
+def remember_names(records: list) -> None:
+    """Store each record's object Name, usable after its document is closed."""
+    for rec in records:
+        obj = getattr(rec, "obj", None)
+        try:
+            rec.object_name = obj.Name if obj is not None else ""
+        except Exception:  # noqa: BLE001
+            rec.object_name = ""

@@ -118,39 +118,55 @@ def _objects_by_part(doc, run) -> dict:
     """Part index -> (document object, selection sub-path) of its solid."""
     out = {}
     for i, rec in enumerate(run.records):
-        obj = getattr(rec, "obj", None)
-        if obj is None or getattr(obj, "Document", None) is not doc:
-            continue
-        out[i] = (obj, getattr(rec, "subpath", ""))
+        name = getattr(rec, "object_name", "")
+        obj = doc.getObject(name) if name else None
+        if obj is not None:
+            out[i] = (obj, getattr(rec, "subpath", ""))
     return out
 
 
 def save_with_results(run, path) -> Path:
     """Save a copy of the run's document with the result in it.
 
-    The input file is not changed: the document is saved under ``path``.
-    For STEP input a new document is made from the solids.
+    The input file is not changed.  For a file input its document is opened
+    again (hidden), given the result and saved under ``path``; an open
+    document (GUI, macro) gets the result and is saved as a copy, keeping
+    its own file name.  For STEP input a new document is made from the
+    solids.
     """
     path = Path(path)
     if path.suffix.lower() != ".fcstd":
         raise InputError(f"--save needs a .FCStd file name, got {path.name}")
     path.parent.mkdir(parents=True, exist_ok=True)
+    target = os.fspath(path.resolve())
+    if path.exists():
+        path.unlink()  # overwrite without leaving FreeCAD's numbered backup next to it
     doc = run.doc
-    made = False
-    if doc is None:
+    if doc is not None:
+        write_results(doc, run)
+        doc.saveCopy(target)
+        return path
+    source = run.source_path
+    if source and source.lower().endswith(".fcstd"):
+        before = set(App.listDocuments())
+        try:
+            doc = App.openDocument(source, True)
+        except TypeError:
+            doc = App.openDocument(source)
+    else:
+        before = set(App.listDocuments())
         doc = App.newDocument("FixturingResult")
-        made = True
         for rec, part in zip(run.records, run.analysis.assembly.parts):
             ob = doc.addObject("Part::Feature", part.name.replace("#", "_"))
             ob.Shape = rec.solid
             ob.Label = part.label
             ob.addProperty("App::PropertyBool", "Fixed", "Fixturing", "Part does not move")
             ob.Fixed = part.fixed
-            rec.obj = ob
-    write_results(doc, run)
-    if path.exists():
-        path.unlink()  # overwrite without leaving FreeCAD's numbered backup next to it
-    doc.saveAs(os.fspath(path.resolve()))
-    if made:
-        App.closeDocument(doc.Name)
+            rec.object_name = ob.Name
+    try:
+        write_results(doc, run)
+        doc.saveAs(target)
+    finally:
+        for name in set(App.listDocuments()) - before:
+            App.closeDocument(name)
     return path

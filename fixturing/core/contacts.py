@@ -380,6 +380,8 @@ def _covers_direction(face: CurvedFace, direction: np.ndarray) -> bool:
 
 
 def _axial_range(face: CurvedFace) -> tuple[float, float]:
+    if face.axial_range is not None:
+        return float(face.axial_range[0]), float(face.axial_range[1])
     t = (face.points - face.axis_point) @ face.axis_dir
     return float(t.min()), float(t.max())
 
@@ -435,7 +437,10 @@ def _curved_on_plane(cf: CurvedFace, pf: PlanarFace, gp: _Geom, k: int, tol, sin
         foot = cf.axis_point - n * d
         seg = np.array([foot + cf.axis_dir * t0, foot + cf.axis_dir * t1])
         line = LineString(pf.to_plane(seg))
-        clipped = _own_polygon(pf, gp, k).buffer(tol.gap).intersection(line)
+        poly = _own_polygon(pf, gp, k)
+        clipped = poly.intersection(line)
+        if clipped.is_empty:
+            clipped = poly.buffer(tol.gap).intersection(line)  # touching the face's edge
         st = _coords(clipped)
         return (pf.to_global(st) if len(st) else np.zeros((0, 3))), "line"
     if cf.kind == "sphere" and cf.center is not None:
@@ -463,8 +468,10 @@ def _curved_on_curved(cf: CurvedFace, cg: CurvedFace, tol, sin_tol):
     dist = float(np.linalg.norm(perp))
     convex_f, convex_g = _convex(cf), _convex(cg)
     t0, t1 = _axial_range(cf)
-    s = (cg.points - cf.axis_point) @ ax
-    lo, hi = max(t0, float(s.min())), min(t1, float(s.max()))
+    g0, g1 = _axial_range(cg)
+    sgn = 1.0 if cg.axis_dir @ ax > 0 else -1.0
+    s = np.sort(float((cg.axis_point - cf.axis_point) @ ax) + sgn * np.array([g0, g1]))
+    lo, hi = max(t0, float(s[0])), min(t1, float(s[1]))
     if hi < lo - tol.gap:
         return None
     out = []

@@ -107,6 +107,10 @@ class CurvedFace:
         Cylinder or sphere radius (0 when not applicable).
     center : (3,) array, optional
         Sphere centre.
+    axial_range : (2,) array, optional
+        Cylinders and cones: extent of the face along the axis, as
+        ``(t0, t1)`` with ``axis_point + t * axis_dir``, from its boundary
+        (samples do not reach the boundary).
     """
 
     index: int
@@ -117,6 +121,7 @@ class CurvedFace:
     axis_dir: np.ndarray | None = None
     radius: float = 0.0
     center: np.ndarray | None = None
+    axial_range: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.points = np.asarray(self.points, dtype=float).reshape(-1, 3)

@@ -228,7 +228,8 @@ def cylinder_part(
     u, v = np.meshgrid(ang, np.linspace(0, length, 9))
     dirs = np.cos(u.ravel())[:, None] * e1 + np.sin(u.ravel())[:, None] * e2
     pts = base + radius * dirs + v.ravel()[:, None] * ax
-    side = CurvedFace(2, "cylinder", pts, dirs, axis_point=base, axis_dir=ax, radius=radius)
+    side = CurvedFace(2, "cylinder", pts, dirs, axis_point=base, axis_dir=ax, radius=radius,
+                      axial_range=np.array([0.0, length]))
     ends = np.vstack((base + radius * ring, base + ax * length + radius * ring))
     return Part(
         name=name, label=label or name, fixed=fixed,

@@ -27,8 +27,8 @@ def candidate_pairs(bboxes: np.ndarray, gap: float, fixed: np.ndarray | None = N
     n = len(boxes)
     if n < 2:
         return np.zeros((0, 2), dtype=int)
-    lo = boxes[:, :3] - gap
-    hi = boxes[:, 3:] + gap
+    lo = boxes[:, :3] - 0.5 * gap  # two boxes widened by half the gap each
+    hi = boxes[:, 3:] + 0.5 * gap  # overlap exactly when they are within the gap
     axis = int(np.argmax(hi.max(0) - lo.min(0)))
     order = np.argsort(lo[:, axis], kind="stable")
     lo_s, hi_s = lo[order], hi[order]

@@ -87,6 +87,10 @@ class AnalysisResult:
                 txt += ("; " if txt else "") + "coupled zero-work motion of " + ", ".join(
                     parts[p].label for p in self.stability.coupled_free)
             return f"neutral: no motion lowers the weight, but {txt}"
+        spin = [parts[f.part].label for f in self.stability.free]
+        if spin:
+            return ("stable: every motion raises the potential energy (" + ", ".join(spin)
+                    + " can still turn about its own axis, which moves no material)")
         return "stable: every motion raises the potential energy"
 
 

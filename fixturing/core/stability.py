@@ -247,14 +247,19 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
     if best >= -tol.motion * gscale:
         return [], best
     # Second pass: the smallest motion (L1) that keeps most of the energy rate.
+    # Least squares where HiGHS' QP is at hand: the steepest feasible descent,
+    # independent of the world axes (a small energy rate keeps the box
+    # bounds inactive); else least L1 (the LP).
+    qp = lp.highspy is not None and backend != "scipy" and nq <= 6 * QP_MAX_POINTS
     row = sp.csr_matrix(np.concatenate([-wm.g, wm.g])[None, :])
-    extra_b = np.array([0.9 * best])
+    extra_b = np.array([(0.05 if qp else 0.9) * best])
     if wm.spin_axes:
         srows, sb = _spin_rows(wm, 2 * nq, True)
         row = sp.vstack([row, srows], format="csr")
         extra_b = np.concatenate([extra_b, sb])
-    c2, A2, b2, lo, hi = _motion_lp(wm, 0.0, 1.0, (row, extra_b))
-    res2 = lp.solve(c2, A_ub=A2, b_ub=b2, lb=lo, ub=hi, backend=backend)
+    c2, A2, b2, lo, hi = _motion_lp(wm, 0.0, 0.0 if qp else 1.0, (row, extra_b))
+    res2 = lp.solve(c2, A_ub=A2, b_ub=b2, lb=lo, ub=hi, backend=backend,
+                    hessian_diag=np.ones(2 * nq) if qp else None)
     solves.append(_stat("velocity-clean", res2))
     x = res2.x if res2.ok else res.x
     q = x[:nq] - x[nq:]

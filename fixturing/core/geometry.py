@@ -41,10 +41,16 @@ def hull_2d(points: np.ndarray, eps: float = 1e-12) -> np.ndarray:
     n = len(pts)
     if n <= 1:
         return np.arange(n)
-    order = np.lexsort((pts[:, 1], pts[:, 0]))
     span = float(np.ptp(pts, axis=0).max())
     if span == 0.0:
-        return order[:1]
+        return np.arange(1)
+    # Sort on coordinates snapped to a fine grid: points whose x differ by
+    # rounding noise (an ulp) are then ordered by y, so that along a nearly
+    # vertical edge the middle point of a collinear triple is really in the
+    # middle and the collinearity test below never drops an extreme point.
+    q = 1e-9 * span
+    key = np.round(pts / q)
+    order = np.lexsort((key[:, 1], key[:, 0]))
     tol = eps * span * span
 
     def cross(o, a, b):

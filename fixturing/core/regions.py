@@ -216,16 +216,20 @@ def _clip_polygon_slab(P: np.ndarray, normal, base: float, lo: float, hi: float)
     return P
 
 
-def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: float, gap: float, prism_box):
+def _near_parts(bboxes: np.ndarray, box: np.ndarray, skip: int) -> np.ndarray:
+    """Indices of parts whose bounding boxes meet ``box`` (one vector test)."""
+    hit = np.all((bboxes[:, :3] <= box[3:]) & (bboxes[:, 3:] >= box[:3]), axis=1)
+    hit[skip] = False
+    return np.nonzero(hit)[0]
+
+
+def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: float, gap: float,
+            prism_box, bboxes: np.ndarray):
     """Union of the projections of other parts lying in the approach slab."""
     base = float(face.normal @ face.origin)
     shapes = []
-    for j, other in enumerate(assembly.parts):
-        if j == part_idx:
-            continue
-        b = other.bbox
-        if np.any(b[:3] > prism_box[3:]) or np.any(b[3:] < prism_box[:3]):
-            continue
+    for j in _near_parts(bboxes, prism_box, part_idx):
+        other = assembly.parts[j]
         for f in other.planar_faces:
             P = _clip_polygon_slab(f.vertices3d(), face.normal, base, gap, clearance)
             if len(P) >= 3:
@@ -345,6 +349,12 @@ def build_candidates(
     forbid_parts, forbid_faces = parse_forbidden(assembly, settings.forbid)
     clearance = settings.clearance if settings.clearance > 0 else 0.5 * _typical_size(assembly)
     cs = CandidateSet()
+    bboxes = np.array([p.bbox for p in assembly.parts]).reshape(-1, 6)
+    by_part: dict[int, list[Contact]] = {}
+    for c in contacts:
+        by_part.setdefault(c.a, []).append(c)
+        if c.b >= 0 and c.b != c.a:
+            by_part.setdefault(c.b, []).append(c)
     for i in assembly.movable:
         part = assembly.parts[i]
         if i in forbid_parts:
@@ -359,14 +369,14 @@ def build_candidates(
                 cs.excluded[key] = "approach direction not allowed"
                 continue
             open_poly = _face_polygon(face)
-            patches = _contact_patches(face, i, contacts, gap)
+            patches = _contact_patches(face, i, by_part.get(i, []), gap)
             if patches is not None:
                 open_poly = open_poly.difference(patches)
             ring3 = face.vertices3d()
             prism = np.r_[ring3.min(0), ring3.max(0)]
             far = ring3 + face.normal * clearance
             prism = np.r_[np.minimum(prism[:3], far.min(0)), np.maximum(prism[3:], far.max(0))]
-            shadow = _shadow(face, i, assembly, clearance, gap, prism)
+            shadow = _shadow(face, i, assembly, clearance, gap, prism, bboxes)
             if shadow is not None:
                 open_poly = open_poly.difference(shadow)
             size = float(np.sqrt(max(_face_polygon(face).area, 0.0)))
@@ -394,7 +404,8 @@ def build_candidates(
             if (i, cf.name) in forbid_faces:
                 cs.excluded[key] = "face forbidden"
                 continue
-            cs.samples.extend(_curved_samples(assembly, i, cf, contacts, gap, clearance, settings))
+            cs.samples.extend(_curved_samples(assembly, i, cf, by_part.get(i, []), gap, clearance,
+                                              settings, bboxes))
     return cs
 
 
@@ -403,7 +414,8 @@ def _typical_size(assembly: Assembly) -> float:
     return float(np.median(sizes)) if sizes else 1.0
 
 
-def _curved_samples(assembly, i, cf: CurvedFace, contacts, gap, clearance, settings) -> list[SamplePoint]:
+def _curved_samples(assembly, i, cf: CurvedFace, contacts, gap, clearance, settings,
+                    bboxes) -> list[SamplePoint]:
     out = []
     contact_pts = [c.points for c in contacts if i in (c.a, c.b)]
     cpts = np.vstack(contact_pts) if contact_pts else np.zeros((0, 3))
@@ -412,22 +424,18 @@ def _curved_samples(assembly, i, cf: CurvedFace, contacts, gap, clearance, setti
             continue
         if len(cpts) and np.min(np.linalg.norm(cpts - p, axis=1)) <= max(settings.tip_radius, 2 * gap):
             continue
-        if _ray_blocked(assembly, i, p, n, clearance, gap):
+        if _ray_blocked(assembly, i, p, n, clearance, gap, bboxes):
             continue
         out.append(SamplePoint(i, cf.name, p.copy(), -n))
     return out
 
 
-def _ray_blocked(assembly: Assembly, i: int, p: np.ndarray, n: np.ndarray, clearance: float, gap: float) -> bool:
-    """True if the segment from p along n for the clearance meets another part's box and faces."""
+def _ray_blocked(assembly: Assembly, i: int, p: np.ndarray, n: np.ndarray, clearance: float,
+                 gap: float, bboxes: np.ndarray) -> bool:
+    """True if the segment from p along n for the clearance meets another part's faces."""
     q0, q1 = p + n * gap * 2, p + n * clearance
-    lo, hi = np.minimum(q0, q1), np.maximum(q0, q1)
-    for j, other in enumerate(assembly.parts):
-        if j == i:
-            continue
-        b = other.bbox
-        if np.any(b[:3] > hi) or np.any(b[3:] < lo):
-            continue
+    for j in _near_parts(bboxes, np.r_[np.minimum(q0, q1), np.maximum(q0, q1)], i):
+        other = assembly.parts[j]
         for f in other.planar_faces:
             d0, d1 = (q0 - f.origin) @ f.normal, (q1 - f.origin) @ f.normal
             if (d0 > 0) == (d1 > 0):

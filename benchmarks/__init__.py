@@ -1,0 +1,1 @@
+"""Benchmarks of the Fixturing pipeline (``python -m benchmarks.run``)."""

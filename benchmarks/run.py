@@ -1,0 +1,614 @@
+"""Benchmarks of the Fixturing pipeline.
+
+Three parts, all printed as tables and written as JSON to ``--out``:
+
+1. **Analysis** end to end through FreeCAD: in-memory documents of ``Part::Box``
+   objects (a standing tower and a running-bond brick wall of N boxes on a
+   fixed floor) run through :func:`fixturing.api.analyze_path`; time per stage.
+2. **Synthesis** on the core only (no FreeCAD, parts from
+   :func:`fixturing.core.polyhedron.box_part`): a toppling tower and a wall
+   with loose bricks on top, per fixel mode; LP sizes and times.
+3. **Fewest fixels** (MIP, gravity mode) against the number of candidate
+   regions.
+
+Run ``python -m benchmarks.run`` (full), ``--quick`` (no N = 1000, shorter
+MIP limit) or ``--sizes 10 100``; ``--profile`` adds cProfile listings of the
+largest cases.  Only numbers are printed: nothing here asserts on speed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import math
+import os
+import platform
+import pstats
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from fixturing.core import synthesis as synthesis_module  # noqa: E402
+from fixturing.core.model import Assembly  # noqa: E402
+from fixturing.core.pipeline import run_analysis  # noqa: E402
+from fixturing.core.polyhedron import box_part  # noqa: E402
+from fixturing.core.regions import RegionSettings, build_candidates  # noqa: E402
+from fixturing.core.synthesis import SynthesisSettings, synthesize  # noqa: E402
+from fixturing.core.tolerance import Tolerances  # noqa: E402
+
+SEED = 20240613
+
+# Tower boxes and bricks (mm).
+BOX = (20.0, 20.0, 10.0)
+BRICK = (200.0, 100.0, 50.0)
+HALF = (100.0, 100.0, 50.0)
+FLOOR_THICKNESS = 10.0
+
+# Fixel LP count per mode (robust: gravity + 12 disturbances; immobilise: 12
+# unit wrenches), used to estimate whether a large robust run fits the budget.
+LPS_PER_MODE = {"gravity": 1, "robust": 13, "immobilise": 12}
+
+
+# --------------------------------------------------------------------------
+# Scenes as plain lists of boxes, shared by the FreeCAD and the core builds.
+# --------------------------------------------------------------------------
+
+
+@dataclass
+class Block:
+    """An axis-aligned box: name, size (dx, dy, dz) and lower corner, in mm."""
+
+    name: str
+    size: tuple
+    origin: tuple
+    fixed: bool = False
+
+
+def _floor(blocks: list[Block], margin: float) -> Block:
+    lo = np.min([b.origin for b in blocks], axis=0)
+    hi = np.max([np.add(b.origin, b.size) for b in blocks], axis=0)
+    return Block("Floor", (hi[0] - lo[0] + 2 * margin, hi[1] - lo[1] + 2 * margin, FLOOR_THICKNESS),
+                 (lo[0] - margin, lo[1] - margin, -FLOOR_THICKNESS), fixed=True)
+
+
+def tower(n: int, seed: int = SEED, *, topple: bool = False) -> list[Block]:
+    """A tower of ``n`` boxes on a fixed floor.
+
+    Standing (``topple=False``): every box is off the axis by at most 5 % of
+    its width in x and y (not accumulated), so the centre of mass of every
+    sub-stack stays well inside the patch it stands on.
+
+    Toppling (``topple=True``): the tower stands at the floor's +x edge, the
+    lowest box reaching 45 % of its width past it (alone it would stand),
+    and every box is 15-35 % of the width further out than the one below.
+    From two boxes on, the whole tower and the stacks above many levels
+    lean out of their support.
+    """
+    rng = np.random.default_rng(seed)
+    w, d, h = BOX
+    blocks = []
+    x = 0.0
+    for k in range(n):
+        if topple:
+            x += (0.15 + 0.20 * rng.random()) * w if k else 0.0
+            dx = x
+        else:
+            dx = (rng.random() - 0.5) * 0.1 * w
+        dy = (rng.random() - 0.5) * 0.1 * d
+        blocks.append(Block(f"Box{k + 1}", BOX, (dx, dy, k * h)))
+    base = blocks[0]
+    x_edge = base.origin[0] + (0.55 * w if topple else 5.5 * w)
+    floor = Block("Floor", (10 * w, 10 * d, FLOOR_THICKNESS),
+                  (x_edge - 10 * w, base.origin[1] - 4.5 * d, -FLOOR_THICKNESS), fixed=True)
+    return [floor] + blocks
+
+
+def _wall_pieces(n: int, per_row: int) -> list[Block]:
+    """``n`` pieces in running bond: even rows ``per_row`` bricks, odd rows a
+    half brick, ``per_row - 1`` bricks and a half brick; the top row may be
+    partial (filled from the left)."""
+    H = BRICK[2]
+    out: list[Block] = []
+    row = 0
+    while len(out) < n:
+        if row % 2 == 0:
+            sizes = [BRICK] * per_row
+        else:
+            sizes = [HALF] + [BRICK] * (per_row - 1) + [HALF]
+        x = 0.0
+        for size in sizes:
+            if len(out) == n:
+                break
+            out.append(Block(f"Brick{len(out) + 1}", size, (x, 0.0, row * H)))
+            x += size[0]
+        row += 1
+    return out
+
+
+def wall(n: int) -> list[Block]:
+    """A running-bond wall of ``n`` bricks (half bricks close the odd rows)."""
+    bricks = _wall_pieces(n, max(2, math.ceil(math.sqrt(n))))
+    return [_floor(bricks, 100.0)] + bricks
+
+
+def _pieces_in_rows(per_row: int, rows: int) -> int:
+    return sum(per_row + (r % 2) for r in range(rows))
+
+
+def wall_with_loose(n: int) -> list[Block]:
+    """A wall of complete rows plus about ``n / 50`` loose bricks on its top.
+
+    The wall (``per_row`` and ``rows`` picked so that wall plus loose bricks
+    make exactly ``n`` movable parts) is the running bond of :func:`wall`.
+    The loose bricks lie across every second piece of the top row, so the
+    gaps between them leave room for fixels on their ends.  Each rests on
+    70 % of the wall's thickness and reaches past its +y face, its centre of
+    mass 0.3 thicknesses beyond the face: it topples.
+    """
+    target = max(1, n // 50)
+    best = None
+    for per_row in range(2, n + 1):
+        for rows in range(1, n + 1):
+            pieces = _pieces_in_rows(per_row, rows)
+            if pieces >= n:
+                break
+            loose = n - pieces
+            top = per_row + ((rows - 1) % 2)
+            if loose > (top + 1) // 2:
+                continue
+            score = (abs(loose - target), abs(per_row - math.sqrt(n)))
+            if best is None or score < best[0]:
+                best = (score, per_row, rows, loose)
+    if best is None:
+        raise ValueError(f"no wall with loose bricks has {n} parts")
+    _, per_row, rows, loose = best
+    bricks = _wall_pieces(_pieces_in_rows(per_row, rows), per_row)
+    L, W, H = BRICK
+    top_z = max(b.origin[2] for b in bricks)
+    top_row = sorted((b for b in bricks if b.origin[2] == top_z), key=lambda b: b.origin[0])
+    out = list(bricks)
+    for k, b in enumerate(top_row[::2][:loose]):
+        xc = b.origin[0] + 0.5 * b.size[0]
+        # Across the wall (long side along y), from y = 0.3 W to 0.3 W + L.
+        out.append(Block(f"Loose{k + 1}", (W, L, H), (xc - 0.5 * W, 0.3 * W, top_z + H)))
+    return [_floor(bricks, 100.0)] + out
+
+
+# --------------------------------------------------------------------------
+# Builders
+# --------------------------------------------------------------------------
+
+
+def freecad():
+    """FreeCAD's App module (raises InputError when FreeCAD is missing)."""
+    from fixturing.cad import import_freecad
+
+    return import_freecad()
+
+
+def build_document(blocks: list[Block], name: str):
+    """An in-memory FreeCAD document with one ``Part::Box`` per block."""
+    App = freecad()
+    try:
+        doc = App.newDocument(name, hidden=True, temp=True)
+    except TypeError:  # older signatures
+        doc = App.newDocument(name)
+    for b in blocks:
+        obj = doc.addObject("Part::Box", b.name)
+        obj.Label = b.name
+        obj.Length, obj.Width, obj.Height = b.size
+        obj.Placement = App.Placement(App.Vector(*b.origin), App.Rotation())
+        if b.fixed:
+            obj.addProperty("App::PropertyBool", "Fixed", "Fixturing", "Part does not move")
+            obj.Fixed = True
+    doc.recompute()
+    return doc
+
+
+def build_assembly(blocks: list[Block]) -> Assembly:
+    """The same scene as core parts (no CAD kernel)."""
+    return Assembly([box_part(b.name, b.size, b.origin, fixed=b.fixed) for b in blocks])
+
+
+# --------------------------------------------------------------------------
+# Output helpers
+# --------------------------------------------------------------------------
+
+
+def fmt(value, digits: int = 3) -> str:
+    """Numbers for tables: seconds with 3 decimals, ints as ints."""
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if value != 0 and abs(value) < 10 ** -digits:
+            return f"{value:.1e}"
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def table(title: str, headers: list[str], rows: list[list]) -> str:
+    """An aligned text table (numbers right-aligned, text left-aligned)."""
+    cells = [[fmt(v) for v in r] for r in rows]
+    widths = [max([len(h)] + [len(r[k]) for r in cells]) for k, h in enumerate(headers)]
+    numeric = [all(isinstance(r[k], (int, float, np.integer, type(None))) and not isinstance(r[k], bool)
+                   for r in rows) for k in range(len(headers))]
+
+    def line(vals):
+        return "  ".join(v.rjust(w) if num else v.ljust(w) for v, w, num in zip(vals, widths, numeric)).rstrip()
+
+    out = [title, line(headers), "  ".join("-" * w for w in widths)]
+    out.extend(line(r) for r in cells)
+    return "\n".join(out)
+
+
+def emit(text: str = "") -> None:
+    print(text, flush=True)
+
+
+def environment() -> dict:
+    import highspy  # noqa: F401
+    import scipy
+    import shapely
+
+    env = {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
+           "shapely": shapely.__version__, "cpus": os.cpu_count(), "machine": platform.machine()}
+    try:
+        env["freecad"] = ".".join(freecad().Version()[:3])
+    except Exception:  # noqa: BLE001 - FreeCAD is optional for parts 2 and 3
+        env["freecad"] = None
+    return env
+
+
+def profile_call(fn, *args, limit: int = 18, **kw):
+    """Run ``fn`` under cProfile; return its result and the top functions by own time."""
+    prof = cProfile.Profile()
+    result = prof.runcall(fn, *args, **kw)
+    buf = io.StringIO()
+    st = pstats.Stats(prof, stream=buf)
+    st.sort_stats("tottime").print_stats(limit)
+    text = buf.getvalue()
+    lines = text.splitlines()
+    start = next((i for i, ln in enumerate(lines) if ln.strip().startswith("ncalls")), 0)
+    short = [ln.replace(str(ROOT) + os.sep, "") for ln in lines[start:] if ln.strip()]
+    return result, "\n".join(short)
+
+
+# --------------------------------------------------------------------------
+# 1. Analysis through FreeCAD
+# --------------------------------------------------------------------------
+
+STAGES = ["read_and_face_data", "broad_phase", "narrow_phase", "exact_checks", "lp"]
+
+
+def bench_analysis(sizes: list[int], profile: bool, repeat: int) -> tuple[list[dict], list[str]]:
+    from fixturing import api
+
+    App = freecad()
+    scenes = {"tower": lambda n: tower(n), "wall": wall}
+    # Both scenes stand; frictionless contacts leave level sliding free.
+    expected = {"tower": "neutral", "wall": "neutral"}
+    results, profiles = [], []
+    for scene, make in scenes.items():
+        for n in sizes:
+            blocks = make(n)
+            t0 = time.perf_counter()
+            doc = build_document(blocks, f"Bench_{scene}_{n}")
+            t_doc = time.perf_counter() - t0
+            try:
+                # The fastest of ``repeat`` runs (the document is read afresh each time).
+                best = None
+                for _ in range(max(1, repeat)):
+                    t0 = time.perf_counter()
+                    run = api.analyze_path(doc)
+                    total = time.perf_counter() - t0
+                    if best is None or total < best[1]:
+                        best = (run, total)
+                run, total = best
+                if profile and n == max(sizes):
+                    # A second, untimed run under the profiler.
+                    _, prof = profile_call(api.analyze_path, doc)
+                    profiles.append(f"cProfile: analysis, {scene}, N = {n} (top functions by own time)\n{prof}")
+            finally:
+                App.closeDocument(doc.Name)
+            tm = run.analysis.timings
+            row = {"scene": scene, "n": n, "parts": len(run.analysis.assembly.parts), "document_build": t_doc,
+                   **{k: float(tm.get(k, 0.0)) for k in STAGES}, "total": total,
+                   "extraction": sum(float(tm.get(k, 0.0)) for k in STAGES[:4]),
+                   "contacts": len(run.analysis.contacts), "verdict": run.analysis.verdict,
+                   "expected": expected[scene],
+                   "lp_solves": [{k: v for k, v in s.items()} for s in run.analysis.stability.solves]}
+            results.append(row)
+            emit(f"  analysis {scene:5s} N={n:<5d} total {total:7.3f} s  ({row['contacts']} contacts, {row['verdict']})")
+    return results, profiles
+
+
+def print_analysis(results: list[dict]) -> None:
+    headers = ["scene", "N", "doc build s", "read+faces s", "broad s", "narrow s", "exact s", "LPs s",
+               "total s", "contacts", "verdict", "expected"]
+    rows = [[r["scene"], r["n"], r["document_build"], r["read_and_face_data"], r["broad_phase"],
+             r["narrow_phase"], r["exact_checks"], r["lp"], r["total"], r["contacts"], r["verdict"],
+             r["expected"]] for r in results]
+    emit(table("Analysis through FreeCAD (document build is not part of total)", headers, rows))
+    emit()
+    ratio_rows = []
+    for scene in sorted({r["scene"] for r in results}):
+        by_n = {r["n"]: r for r in results if r["scene"] == scene}
+        ns = sorted(by_n)
+        for a, b in zip(ns, ns[1:]):
+            ra, rb = by_n[a], by_n[b]
+            ratio_rows.append([scene, f"{b}/{a}", b / a, rb["extraction"] / max(ra["extraction"], 1e-12),
+                               rb["read_and_face_data"] / max(ra["read_and_face_data"], 1e-12),
+                               rb["narrow_phase"] / max(ra["narrow_phase"], 1e-12),
+                               rb["lp"] / max(ra["lp"], 1e-12), rb["total"] / max(ra["total"], 1e-12)])
+    if ratio_rows:
+        emit(table("Growth (time ratio between sizes; linear growth = size ratio; "
+                   "extraction = read+faces + broad + narrow + exact)",
+                   ["scene", "sizes", "size ratio", "extraction", "read+faces", "narrow", "LPs", "total"],
+                   ratio_rows))
+        emit()
+
+
+# --------------------------------------------------------------------------
+# 2. Synthesis on the core
+# --------------------------------------------------------------------------
+
+
+class _VerifyTimer:
+    """Times :func:`fixturing.core.synthesis.verify` inside ``synthesize``."""
+
+    def __init__(self):
+        self.seconds = 0.0
+        self._orig = synthesis_module.verify
+
+    def __enter__(self):
+        def timed(*a, **kw):
+            t0 = time.perf_counter()
+            try:
+                return self._orig(*a, **kw)
+            finally:
+                self.seconds += time.perf_counter() - t0
+
+        synthesis_module.verify = timed
+        return self
+
+    def __exit__(self, *exc):
+        synthesis_module.verify = self._orig
+        return False
+
+
+def prepare(blocks: list[Block]):
+    """Core analysis and candidate regions of a scene (with timings)."""
+    asm = build_assembly(blocks)
+    t0 = time.perf_counter()
+    res = run_analysis(asm, Tolerances(), require_fixed=False)
+    t_an = time.perf_counter() - t0
+    between = [c for c in res.contacts if c.b >= 0]
+    t0 = time.perf_counter()
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    t_cand = time.perf_counter() - t0
+    return asm, res, between, cand, t_an, t_cand
+
+
+def run_synthesis(asm, res, between, cand, settings: SynthesisSettings):
+    with _VerifyTimer() as vt:
+        syn = synthesize(asm, between, cand, res.tolerances, settings)
+    return syn, vt.seconds
+
+
+def synthesis_row(scene, n, mode, asm, res, cand, t_an, t_cand, syn, t_verify) -> dict:
+    fixel_lps = [s for s in syn.solves if s["lp"] != "gravity-forces"]
+    lp_s = sum(s["seconds"] for s in syn.solves)
+    big = max(fixel_lps, key=lambda s: s["variables"]) if fixel_lps else {}
+    return {
+        "scene": scene, "n": n, "mode": mode, "parts": len(asm.parts), "verdict": res.verdict,
+        "analysis_seconds": t_an, "regions": len(cand.regions), "candidates_seconds": t_cand,
+        "lps": len(fixel_lps), "variables": big.get("variables"), "rows": big.get("rows"),
+        "nonzeros": big.get("nonzeros"),
+        "seconds_per_lp": (sum(s["seconds"] for s in fixel_lps) / len(fixel_lps)) if fixel_lps else None,
+        "lp_seconds": lp_s, "verify_seconds": t_verify,
+        "build_seconds": max(syn.seconds - lp_s - t_verify, 0.0),
+        "synthesis_seconds": syn.seconds, "total_seconds": t_cand + syn.seconds,
+        "fixels": len(syn.fixels), "verified": bool(syn.ok), "message": syn.message,
+        "statuses": sorted({s["status"] for s in syn.solves}),
+        "solves": syn.solves,
+    }
+
+
+def error_row(scene, n, mode, asm, res, cand, t_cand, exc, seconds) -> dict:
+    """A synthesis case that raised: kept in the results with its message."""
+    return {"scene": scene, "n": n, "mode": mode, "parts": len(asm.parts), "verdict": res.verdict,
+            "regions": len(cand.regions), "candidates_seconds": t_cand, "error": True,
+            "message": f"{type(exc).__name__}: {exc}", "total_seconds": t_cand + seconds,
+            "synthesis_seconds": seconds, "verified": False}
+
+
+def bench_synthesis(sizes: list[int], profile: bool, budget: float) -> tuple[list[dict], list[str]]:
+    scenes = {"tower": lambda n: tower(n, topple=True), "wall+loose": wall_with_loose}
+    results, profiles = [], []
+    for scene, make in scenes.items():
+        for n in sizes:
+            asm, res, between, cand, t_an, t_cand = prepare(make(n))
+            modes = ["gravity", "robust"] + (["immobilise"] if n == min(sizes) else [])
+            gravity_seconds = None
+            for mode in modes:
+                if mode != "gravity" and n >= 1000 and gravity_seconds is not None:
+                    estimate = gravity_seconds * LPS_PER_MODE[mode]
+                    if estimate > budget:
+                        emit(f"  synthesis {scene} N={n} {mode}: skipped (estimated {estimate:.0f} s "
+                             f"> {budget:.0f} s budget)")
+                        results.append({"scene": scene, "n": n, "mode": mode, "skipped": True,
+                                        "estimated_seconds": estimate})
+                        continue
+                settings = SynthesisSettings(mode=mode)
+                t0 = time.perf_counter()
+                try:
+                    syn, t_verify = run_synthesis(asm, res, between, cand, settings)
+                except Exception as exc:  # noqa: BLE001 - reported, the other cases still run
+                    row = error_row(scene, n, mode, asm, res, cand, t_cand, exc, time.perf_counter() - t0)
+                    results.append(row)
+                    emit(f"  synthesis {scene} N={n} {mode}: error after {row['total_seconds']:.3f} s: "
+                         f"{row['message']}")
+                    continue
+                if profile and n == max(sizes) and mode == "gravity":
+                    # Second, untimed runs under the profiler: candidates, then synthesis.
+                    _, prof = profile_call(build_candidates, asm, between, res.tolerances.gap, RegionSettings())
+                    profiles.append(f"cProfile: candidate regions, {scene}, N = {n} "
+                                    f"(top functions by own time)\n{prof}")
+                    _, prof = profile_call(run_synthesis, asm, res, between, cand, settings)
+                    profiles.append(f"cProfile: synthesis {mode}, {scene}, N = {n} "
+                                    f"(top functions by own time)\n{prof}")
+                row = synthesis_row(scene, n, mode, asm, res, cand, t_an, t_cand, syn, t_verify)
+                if mode == "gravity":
+                    gravity_seconds = row["synthesis_seconds"]
+                results.append(row)
+                emit(f"  synthesis {scene} N={n} {mode}: {row['total_seconds']:.3f} s, "
+                     f"{row['fixels']} fixels, verified {row['verified']}")
+    return results, profiles
+
+
+def print_synthesis(results: list[dict]) -> None:
+    headers = ["scene", "N", "mode", "verdict", "regions", "cand s", "LPs", "vars", "rows", "nonzeros",
+               "s/LP", "LP s", "build s", "verify s", "total s", "fixels", "verified"]
+    rows = []
+    for r in results:
+        if r.get("skipped"):
+            rows.append([r["scene"], r["n"], r["mode"], "skipped", None, None, None, None, None, None,
+                         None, None, None, None, r["estimated_seconds"], None, None])
+            continue
+        if r.get("error"):
+            rows.append([r["scene"], r["n"], r["mode"], "error", r["regions"], r["candidates_seconds"], None,
+                         None, None, None, None, None, None, None, r["total_seconds"], None, False])
+            continue
+        rows.append([r["scene"], r["n"], r["mode"], r["verdict"], r["regions"], r["candidates_seconds"],
+                     r["lps"], r["variables"], r["rows"], r["nonzeros"], r["seconds_per_lp"], r["lp_seconds"],
+                     r["build_seconds"], r["verify_seconds"], r["total_seconds"], r["fixels"], r["verified"]])
+    emit(table("Synthesis on the core (LP size = largest fixel LP; LP s = all solves incl. final force LP; "
+               "build s = matrix assembly and other work; total = candidates + synthesis; "
+               "skipped rows show the estimate)", headers, rows))
+    emit()
+    failed = [r for r in results if not r.get("skipped") and not r["verified"]]
+    for r in failed:
+        emit(f"  {r['scene']} N={r['n']} {r['mode']}: {r['message']}")
+    if failed:
+        emit()
+
+
+# --------------------------------------------------------------------------
+# 3. Fewest fixels (MIP)
+# --------------------------------------------------------------------------
+
+
+def bench_mip(sizes: list[int], time_limit: float) -> list[dict]:
+    results = []
+    for n in sizes:
+        asm, res, between, cand, t_an, t_cand = prepare(tower(n, topple=True))
+        settings = SynthesisSettings(mode="gravity", fewest=True, time_limit=time_limit)
+        syn, t_verify = run_synthesis(asm, res, between, cand, settings)
+        mip = [s for s in syn.solves if s.get("integers")]
+        m = mip[0] if mip else {}
+        row = {"n": n, "parts": len(asm.parts), "verdict": res.verdict, "regions": len(cand.regions),
+               "candidates_seconds": t_cand, "mip_seconds": m.get("seconds"), "mip_status": m.get("status"),
+               "variables": m.get("variables"), "integers": m.get("integers"), "rows": m.get("rows"),
+               "synthesis_seconds": syn.seconds, "fixels": len(syn.fixels), "lp_fixels": syn.lp_fixel_count,
+               "mip_gap": float(syn.mip_gap), "verified": bool(syn.ok), "message": syn.message,
+               "time_limit": time_limit, "solves": syn.solves}
+        results.append(row)
+        emit(f"  MIP tower N={n}: {row['regions']} regions, {fmt(row['mip_seconds'])} s, "
+             f"{row['fixels']} fixels (LP {row['lp_fixels']})")
+    return results
+
+
+def print_mip(results: list[dict]) -> None:
+    headers = ["N", "regions", "binaries", "MIP s", "status", "total s", "fixels MIP", "fixels LP", "MIP gap",
+               "verified"]
+    rows = [[r["n"], r["regions"], r["integers"], r["mip_seconds"], r["mip_status"], r["synthesis_seconds"],
+             r["fixels"], r["lp_fixels"], r["mip_gap"], r["verified"]] for r in results]
+    limit = results[0]["time_limit"] if results else 0
+    emit(table(f"Fewest fixels (MIP, gravity mode, toppling tower, time limit {limit:g} s; "
+               "total includes the plain LP run for comparison)", headers, rows))
+    emit()
+
+
+# --------------------------------------------------------------------------
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.run", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=None,
+                    help="assembly sizes N (default 10 100 1000; --quick drops 1000)")
+    ap.add_argument("--quick", action="store_true", help="sizes 10 100 only; MIP up to N = 20 with a 5 s limit")
+    ap.add_argument("--mip-sizes", type=int, nargs="+", default=[2, 5, 10, 20, 50],
+                    help="tower sizes of the fewest-fixel benchmark")
+    ap.add_argument("--mip-time-limit", type=float, default=None, help="MIP time limit in s (default 20, quick 5)")
+    ap.add_argument("--budget", type=float, default=60.0,
+                    help="seconds a non-gravity mode at N >= 1000 may take (estimated from the gravity run)")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="analysis runs per case, the fastest is reported (default 3)")
+    ap.add_argument("--only", choices=["analysis", "synthesis", "mip"], nargs="+", default=None,
+                    help="run only these parts")
+    ap.add_argument("--profile", action="store_true", help="print cProfile listings of the largest cases")
+    ap.add_argument("--out", default="out/bench", help="folder for the JSON results (default out/bench)")
+    args = ap.parse_args(argv)
+
+    sizes = args.sizes or ([10, 100] if args.quick else [10, 100, 1000])
+    sizes = sorted(set(sizes))
+    mip_sizes = sorted(set(args.mip_sizes if not args.quick else [n for n in args.mip_sizes if n <= 20]))
+    mip_limit = args.mip_time_limit if args.mip_time_limit is not None else (5.0 if args.quick else 20.0)
+    parts = args.only or ["analysis", "synthesis", "mip"]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+
+    env = environment()
+    emit("Fixturing benchmarks: " + ", ".join(f"{k} {v}" for k, v in env.items()))
+    emit()
+    t_start = time.perf_counter()
+    profiles: list[str] = []
+    printers = []
+    if "analysis" in parts:
+        if env["freecad"] is None:
+            emit("FreeCAD is not importable: analysis benchmark skipped")
+        else:
+            emit("Running the analysis benchmark ...")
+            res, prof = bench_analysis(sizes, args.profile, args.repeat)
+            profiles += prof
+            (out / "analysis.json").write_text(json.dumps({"environment": env, "results": res}, indent=1))
+            printers.append(lambda res=res: print_analysis(res))
+    if "synthesis" in parts:
+        emit("Running the synthesis benchmark ...")
+        res, prof = bench_synthesis(sizes, args.profile, args.budget)
+        profiles += prof
+        (out / "synthesis.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
+                                                       default=str))
+        printers.append(lambda res=res: print_synthesis(res))
+    if "mip" in parts:
+        emit("Running the fewest-fixel benchmark ...")
+        res = bench_mip(mip_sizes, mip_limit)
+        (out / "mip.json").write_text(json.dumps({"environment": env, "results": res}, indent=1, default=str))
+        printers.append(lambda res=res: print_mip(res))
+    emit()
+    for p in printers:
+        p()
+    for text in profiles:
+        emit(text)
+        emit()
+    emit(f"Benchmarks done in {time.perf_counter() - t_start:.1f} s; JSON in {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -223,29 +223,64 @@ def _near_parts(bboxes: np.ndarray, box: np.ndarray, skip: int) -> np.ndarray:
     return np.nonzero(hit)[0]
 
 
+def _rings3d(part: Part) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All outer rings of a part's planar faces, stacked (cached on the part).
+
+    Returns the points (m, 3), the start offset of each face's ring (f + 1)
+    and the face normals (f, 3).
+    """
+    cache = getattr(part, "_ring_cache", None)
+    if cache is None:
+        rings = [f.vertices3d() for f in part.planar_faces]
+        starts = np.cumsum([0] + [len(r) for r in rings])
+        pts = np.vstack(rings) if rings else np.zeros((0, 3))
+        normals = np.array([f.normal for f in part.planar_faces]).reshape(-1, 3)
+        cache = (pts, starts, normals)
+        object.__setattr__(part, "_ring_cache", cache)
+    return cache
+
+
 def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: float, gap: float,
             prism_box, bboxes: np.ndarray):
-    """Union of the projections of other parts lying in the approach slab."""
-    base = float(face.normal @ face.origin)
+    """Union of the projections of other parts lying in the approach slab.
+
+    A solid's shadow is covered by the shadows of its faces that are not
+    parallel to the approach direction, so only those are projected.
+    """
+    n = face.normal
+    base = float(n @ face.origin)
     shapes = []
     for j in _near_parts(bboxes, prism_box, part_idx):
         other = assembly.parts[j]
-        for f in other.planar_faces:
-            P = _clip_polygon_slab(f.vertices3d(), face.normal, base, gap, clearance)
-            if len(P) >= 3:
-                st = face.to_plane(P)
-                poly = Polygon(st)
-                if not poly.is_valid:
-                    poly = make_valid(poly)
-                if poly.area > 0:
-                    shapes.append(poly)
+        pts, starts, normals = _rings3d(other)
+        if len(pts):
+            d = pts @ n - base
+            tilt = np.abs(normals @ n)
+            for k in range(len(starts) - 1):
+                if tilt[k] < 1e-9:
+                    continue  # edge-on: no area in the shadow
+                dk = d[starts[k]:starts[k + 1]]
+                if dk.max() < gap or dk.min() > clearance:
+                    continue  # entirely outside the approach slab
+                P = pts[starts[k]:starts[k + 1]]
+                if dk.min() < gap or dk.max() > clearance:
+                    P = _clip_polygon_slab(P, n, base, gap, clearance)
+                if len(P) >= 3:
+                    poly = Polygon(face.to_plane(P))
+                    if poly.area > 0:
+                        shapes.append(poly)
         for cf in other.curved_faces:
-            d = cf.points @ face.normal - base
-            inside = (d > gap) & (d <= clearance)
+            dc = cf.points @ n - base
+            inside = (dc > gap) & (dc <= clearance)
             if np.count_nonzero(inside) >= 1:
                 st = face.to_plane(cf.points[inside])
                 shapes.append(MultiPoint(st).convex_hull.buffer(max(cf.radius * 0.3, gap)))
-    return unary_union(shapes) if shapes else None
+    if not shapes:
+        return None
+    try:
+        return unary_union(shapes)
+    except Exception:  # noqa: BLE001 - GEOS rejects an invalid ring: repair and retry
+        return unary_union([make_valid(g) for g in shapes])
 
 
 def convex_pieces(poly, axis_tol: float = 1e-9) -> list[Polygon]:

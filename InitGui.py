@@ -75,10 +75,23 @@ class FixturingWorkbench(Gui.Workbench):
             )
             return
 
+        commands.register_preferences()
         names = [str(name) for name in getattr(commands, "COMMANDS", ())]
-        if names:
-            self.appendToolbar("Fixturing", names)
-            self.appendMenu("&Fixturing", names)
+        toolbar = [str(n) for n in getattr(commands, "TOOLBAR", names)]
+        menu = [str(n) for n in getattr(commands, "MENU", names)]
+        if toolbar:
+            self.appendToolbar("Fixturing", toolbar)
+        if menu:
+            self.appendMenu("&Fixturing", menu)
+
+    def ContextMenu(self, recipient):
+        """Entries of the right-click menu (tree and 3-D view)."""
+        import sys
+
+        commands = sys.modules.get("fixturing.gui.commands")
+        context = [str(n) for n in getattr(commands, "CONTEXT", ())]
+        if context:
+            self.appendContextMenu("Fixturing", context)
 
     def Activated(self):
         pass

@@ -246,15 +246,15 @@ class _Problem:
 
     def region_rows(self, base, nr):
         """Half-plane rows a.(ds, dt) - b c <= 0 (lengths scaled by L)."""
-        rows, cols, vals = [], [], []
-        r = 0
-        for k, reg in enumerate(self.regions):
-            for a_s, a_t, b in reg.halfplanes:
-                rows += [r, r, r]
-                cols += [base + nr + k, base + 2 * nr + k, base + k]
-                vals += [a_s, a_t, -b / self.L]
-                r += 1
-        return rows, cols, vals, r
+        if not nr:
+            return np.zeros(0, int), np.zeros(0, int), np.zeros(0), 0
+        H = np.vstack([reg.halfplanes for reg in self.regions])
+        k = np.repeat(np.arange(nr), [len(reg.halfplanes) for reg in self.regions])
+        r = np.arange(len(H))
+        rows = np.concatenate([r, r, r])
+        cols = np.concatenate([base + nr + k, base + 2 * nr + k, base + k])
+        vals = np.concatenate([H[:, 0], H[:, 1], -H[:, 2] / self.L])
+        return rows, cols, vals, len(H)
 
 
 def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewest: bool, backend):
@@ -267,22 +267,27 @@ def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewe
     n_z = n_fix if fewest else 0
     n_var = n_cols + n_u + n_z
     rr, cc, vv, n_h = prob.region_rows(base, nr)
-    rows, cols, vals = list(rr), list(cc), list(vv)
+    rows, cols, vals = [rr], [cc], [vv]
     r = n_h
-    for k in range(nr):
-        for j, off in enumerate((nr, 2 * nr)):
-            u = n_cols + 2 * k + j
-            for sgn in (1.0, -1.0):
-                rows += [r, r]; cols += [base + off + k, u]; vals += [sgn, -1.0]
-                r += 1
+    # |ds| <= u and |dt| <= w: four rows per region, +-d - u <= 0.
+    k = np.arange(nr)
+    for j, off in enumerate((nr, 2 * nr)):
+        u = n_cols + 2 * k + j
+        for sgn in (1.0, -1.0):
+            idx = r + np.arange(nr)
+            rows += [idx, idx]; cols += [base + off + k, u]
+            vals += [np.full(nr, sgn), np.full(nr, -1.0)]
+            r += nr
     M = 0.0
     if fewest:
         M = 20.0 * max(float(np.abs(g).sum()), 1.0)
-        fix_cols = list(range(base, base + nr)) + list(range(sbase, sbase + ns))
-        for k, col in enumerate(fix_cols):
-            rows += [r, r]; cols += [col, n_cols + n_u + k]; vals += [1.0, -M]
-            r += 1
-    A_ub = sp.csr_matrix((vals, (rows, cols)), shape=(r, n_var))
+        fix_cols = np.r_[np.arange(base, base + nr), np.arange(sbase, sbase + ns)]
+        idx = r + np.arange(n_fix)
+        rows += [idx, idx]; cols += [fix_cols, n_cols + n_u + np.arange(n_fix)]
+        vals += [np.ones(n_fix), np.full(n_fix, -M)]
+        r += n_fix
+    A_ub = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(r, n_var))
     A_eq = sp.hstack([A_eq, sp.csc_matrix((A_eq.shape[0], n_u + n_z))], format="csc")
     c = np.zeros(n_var)
     lo = np.zeros(n_var)
@@ -482,10 +487,7 @@ def _joint_points(candidates: CandidateSet, kept: list[Fixel], tol: Tolerances) 
             pts.append(Fixel(reg.part, reg.face, reg.point(*st), reg.normal.copy(), 0.0, k, st.copy()))
     for smp in candidates.samples:
         pts.append(Fixel(smp.part, smp.face, smp.point.copy(), smp.normal.copy(), 0.0, -1))
-    out: list[Fixel] = []
-    for f in pts:
-        out.extend(_merge_new([f], out, tol))
-    return out
+    return _merge_new(pts, [], tol)
 
 
 def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: SynthesisSettings, backend):
@@ -527,11 +529,35 @@ def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: Synthes
 
 
 def _merge_new(new: list[Fixel], kept: list[Fixel], tol: Tolerances) -> list[Fixel]:
+    """The fixels of ``new`` that do not repeat one of ``kept`` (or each other).
+
+    Two fixels are the same when their points lie within the gap and their
+    normals agree; a grid of cells of the gap's size finds the neighbours.
+    """
+    cell = max(tol.gap, 1e-12)
+    grid: dict[tuple, list[Fixel]] = {}
+
+    def key(p):
+        return tuple(np.floor(p / cell).astype(np.int64))
+
+    def near(f) -> bool:
+        kx, ky, kz = key(f.point)
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for dz in (-1, 0, 1):
+                    for g in grid.get((kx + dx, ky + dy, kz + dz), ()):
+                        if np.linalg.norm(f.point - g.point) <= tol.gap and f.normal @ g.normal > 0.999:
+                            return True
+        return False
+
+    for f in kept:
+        grid.setdefault(key(f.point), []).append(f)
     out = []
     for f in new:
-        if any(np.linalg.norm(f.point - k.point) <= tol.gap and f.normal @ k.normal > 0.999 for k in kept):
+        if near(f):
             continue
         out.append(f)
+        grid.setdefault(key(f.point), []).append(f)
     return out
 
 

@@ -1,0 +1,223 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""Dialogs: density or mass, the preferences page, file names.
+
+Widgets carry object names (``fixturing_...``) so that scripts and tests
+can find and fill them.
+"""
+
+from __future__ import annotations
+
+import os
+
+import FreeCAD as App
+from PySide import QtCore, QtGui
+
+from ..cad import preferences
+from . import paths, runner
+
+MODES = (
+    ("gravity", "Gravity", "Hold the parts against their weight only"),
+    ("robust", "Robust", "Hold the parts against their weight and small disturbances"),
+    ("immobilise", "Immobilise", "Hold the parts against any load"),
+)
+
+
+def _spin(name: str, lo: float, hi: float, decimals: int, suffix: str = "", special: str = "",
+          step: float = 1.0, tip: str = "") -> QtGui.QDoubleSpinBox:
+    box = QtGui.QDoubleSpinBox()
+    box.setObjectName(name)
+    box.setRange(lo, hi)
+    box.setDecimals(decimals)
+    box.setSingleStep(step)
+    if suffix:
+        box.setSuffix(suffix)
+    if special:
+        box.setSpecialValueText(special)
+    if tip:
+        box.setToolTip(tip)
+    return box
+
+
+def mode_combo(name: str = "fixturing_mode") -> QtGui.QComboBox:
+    combo = QtGui.QComboBox()
+    combo.setObjectName(name)
+    for i, (key, text, tip) in enumerate(MODES):
+        combo.addItem(text, key)
+        combo.setItemData(i, tip, QtCore.Qt.ToolTipRole)
+    combo.setToolTip("What the fixture must resist:\n" + "\n".join(f"{t}: {d}" for _, t, d in MODES))
+    return combo
+
+
+def set_mode(combo: QtGui.QComboBox, mode: str) -> None:
+    for i in range(combo.count()):
+        if combo.itemData(i) == mode:
+            combo.setCurrentIndex(i)
+            return
+
+
+def mode_of(combo: QtGui.QComboBox) -> str:
+    return str(combo.itemData(combo.currentIndex()))
+
+
+# --------------------------------------------------------------------------- density / mass
+
+
+class DensityDialog(QtGui.QDialog):
+    """Ask for a density (kg/m^3) or a mass (kg) for the selected objects."""
+
+    def __init__(self, objects, parent=None):
+        super().__init__(parent or runner.main_window())
+        self.setObjectName("fixturing_density_dialog")
+        self.setWindowTitle("Fixturing: density or mass")
+        self.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing_SetDensity")))
+        names = ", ".join(getattr(o, "Label", o.Name) for o in objects[:6])
+        if len(objects) > 6:
+            names += f" and {len(objects) - 6} more"
+        layout = QtGui.QVBoxLayout(self)
+        intro = QtGui.QLabel(f"Applies to: <b>{names}</b>")
+        intro.setWordWrap(True)
+        layout.addWidget(intro)
+        form = QtGui.QFormLayout()
+        self.density_radio = QtGui.QRadioButton("Density")
+        self.density_radio.setObjectName("fixturing_use_density")
+        self.mass_radio = QtGui.QRadioButton("Mass")
+        self.mass_radio.setObjectName("fixturing_use_mass")
+        self.density = _spin("fixturing_density", 1e-3, 1e6, 3, " kg/m³", step=100.0,
+                             tip="Density of the material; the mass follows from the volume")
+        self.mass = _spin("fixturing_mass", 1e-4, 1e6, 4, " kg", step=0.1,
+                          tip="Mass of each selected object (split by volume over its solids)")
+        form.addRow(self.density_radio, self.density)
+        form.addRow(self.mass_radio, self.mass)
+        layout.addLayout(form)
+        note = QtGui.QLabel("Parts without a density or mass use the default density "
+                            "from the preferences.")
+        note.setWordWrap(True)
+        note.setStyleSheet("color: gray")
+        layout.addWidget(note)
+        buttons = QtGui.QDialogButtonBox(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
+        buttons.accepted.connect(self.accept)
+        buttons.rejected.connect(self.reject)
+        layout.addWidget(buttons)
+        self.density_radio.toggled.connect(self._update)
+        first = objects[0]
+        density = float(getattr(first, "Density", 0) or 0) if "Density" in first.PropertiesList else 0.0
+        mass = float(getattr(first, "Mass", 0) or 0) if "Mass" in first.PropertiesList else 0.0
+        self.density.setValue(density or float(preferences.load()["density"]))
+        self.mass.setValue(mass or 1.0)
+        (self.mass_radio if mass and not density else self.density_radio).setChecked(True)
+        self._update()
+
+    def _update(self, *_):
+        self.density.setEnabled(self.density_radio.isChecked())
+        self.mass.setEnabled(self.mass_radio.isChecked())
+
+    def values(self) -> dict:
+        """``{"density": x}`` or ``{"mass": x}``."""
+        if self.density_radio.isChecked():
+            return {"density": float(self.density.value())}
+        return {"mass": float(self.mass.value())}
+
+
+# --------------------------------------------------------------------------- preferences
+
+
+class PreferencesWidget(QtGui.QWidget):
+    """The workbench's defaults (stored in FreeCAD's parameters)."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.setObjectName("fixturing_preferences")
+        self.setWindowTitle("Fixturing")
+        layout = QtGui.QVBoxLayout(self)
+        group = QtGui.QGroupBox("Defaults for analyses and fixtures")
+        form = QtGui.QFormLayout(group)
+        self.tolerance = _spin("fixturing_pref_tolerance", 0.0, 1000.0, 5, " mm", special="automatic",
+                               step=0.001, tip="Largest gap still counted as contact; "
+                               "automatic: relative to the model size")
+        self.density = _spin("fixturing_pref_density", 1e-3, 1e6, 3, " kg/m³", step=100.0,
+                             tip="Density of parts without a Density or Mass property")
+        self.mode = mode_combo("fixturing_pref_mode")
+        self.clearance = _spin("fixturing_pref_clearance", 0.0, 1e5, 3, " mm", special="automatic",
+                               tip="Free length a fixel needs along the face normal; "
+                               "automatic: half a part size")
+        self.tip_radius = _spin("fixturing_pref_tip_radius", 0.0, 1e4, 3, " mm", special="point",
+                                tip="Radius of a fixel's tip: regions shrink by it")
+        self.disturbance = _spin("fixturing_pref_disturbance", 0.0, 10.0, 3, special="",
+                                 step=0.05, tip="Robust mode: disturbance as a fraction of the weight")
+        self.time_limit = _spin("fixturing_pref_time_limit", 1.0, 36000.0, 0, " s", step=10.0,
+                                tip="Time limit of the fewest-fixels search")
+        form.addRow("Gap tolerance:", self.tolerance)
+        form.addRow("Default density:", self.density)
+        form.addRow("Fixture mode:", self.mode)
+        form.addRow("Approach clearance:", self.clearance)
+        form.addRow("Fixel tip radius:", self.tip_radius)
+        form.addRow("Robust disturbance:", self.disturbance)
+        form.addRow("Fewest-fixels time limit:", self.time_limit)
+        layout.addWidget(group)
+        layout.addStretch(1)
+
+    def load(self, values: dict | None = None) -> None:
+        v = preferences.load() if values is None else values
+        self.tolerance.setValue(float(v["tolerance"]))
+        self.density.setValue(float(v["density"]))
+        set_mode(self.mode, str(v["mode"]))
+        self.clearance.setValue(float(v["clearance"]))
+        self.tip_radius.setValue(float(v["tip_radius"]))
+        self.disturbance.setValue(float(v["disturbance"]))
+        self.time_limit.setValue(float(v["time_limit"]))
+
+    def values(self) -> dict:
+        return {
+            "tolerance": float(self.tolerance.value()),
+            "density": float(self.density.value()),
+            "mode": mode_of(self.mode),
+            "clearance": float(self.clearance.value()),
+            "tip_radius": float(self.tip_radius.value()),
+            "disturbance": float(self.disturbance.value()),
+            "time_limit": float(self.time_limit.value()),
+        }
+
+    def save(self) -> None:
+        preferences.save(self.values())
+
+
+class FixturingPreferencePage:
+    """Page of FreeCAD's preferences dialog (``Gui.addPreferencePage``)."""
+
+    def __init__(self, parent=None):
+        self.form = PreferencesWidget(parent)
+
+    def loadSettings(self):
+        self.form.load()
+
+    def saveSettings(self):
+        self.form.save()
+
+
+def save_file_name(title: str, default: str, filters: str) -> str:
+    """A file name from a save dialog ("" when cancelled).
+
+    Follows FreeCAD's "use the system file dialog" preference.
+    """
+    dialog = QtGui.QFileDialog(runner.main_window(), title, default, filters)
+    dialog.setObjectName("fixturing_file_dialog")
+    dialog.setAcceptMode(QtGui.QFileDialog.AcceptSave)
+    dialog.setFileMode(QtGui.QFileDialog.AnyFile)
+    suffix = os.path.splitext(default)[1].lstrip(".")
+    if suffix:
+        dialog.setDefaultSuffix(suffix)
+    params = App.ParamGet("User parameter:BaseApp/Preferences/Dialog")
+    if params.GetBool("DontUseNativeDialog", False):
+        dialog.setOption(QtGui.QFileDialog.DontUseNativeDialog, True)
+    if not runner.exec_dialog(dialog):
+        return ""
+    files = dialog.selectedFiles()
+    return files[0] if files else ""
+
+
+def default_report_path(doc) -> str:
+    """``<document folder>/<document name>_fixture.html`` (home folder if unsaved)."""
+    folder = os.path.dirname(getattr(doc, "FileName", "") or "") or os.path.expanduser("~")
+    stem = os.path.splitext(os.path.basename(getattr(doc, "FileName", "") or ""))[0] or doc.Label
+    return os.path.join(folder, f"{stem}_fixture.html")
+

@@ -1,0 +1,60 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""The current selection, as the workbench's actions want it."""
+
+from __future__ import annotations
+
+import FreeCADGui as Gui
+
+
+def _ours(obj) -> bool:
+    """True for objects made by the workbench (results, settings)."""
+    module = str(getattr(type(getattr(obj, "Proxy", None)), "__module__", "") or "")
+    return module == "fixturing" or module.startswith("fixturing.")
+
+
+def selected_objects(doc) -> list:
+    """Selected document objects of ``doc`` (not the workbench's own)."""
+    if doc is None:
+        return []
+    out = []
+    for obj in Gui.Selection.getSelection(doc.Name):
+        if obj.Document is doc or obj.Document.Name == doc.Name:
+            if not _ours(obj) and all(o.Name != obj.Name for o in out):
+                out.append(obj)
+    return out
+
+
+def _leaf(obj, sub: str):
+    """(object owning the element, element name) for a selection sub-name."""
+    if "." not in sub:
+        return obj, sub
+    path, element = sub.rsplit(".", 1)
+    try:
+        leaf = obj.getSubObject(path + ".", 1)
+    except Exception:  # noqa: BLE001
+        leaf = None
+    return (leaf if leaf is not None else obj), element
+
+
+def selected_faces(doc) -> list[str]:
+    """Selected faces of ``doc`` as ``Object.FaceN`` strings."""
+    if doc is None:
+        return []
+    out: list[str] = []
+    for sel in Gui.Selection.getSelectionEx(doc.Name):
+        for sub in sel.SubElementNames:
+            obj, element = _leaf(sel.Object, sub)
+            if not element.startswith("Face") or _ours(obj):
+                continue
+            entry = f"{obj.Name}.{element}"
+            if entry not in out:
+                out.append(entry)
+    return out
+
+
+def select_objects(doc, names) -> None:
+    """Make ``names`` the selection (in the tree and the 3-D view)."""
+    Gui.Selection.clearSelection()
+    for name in names:
+        if doc.getObject(name) is not None:
+            Gui.Selection.addSelection(doc.Name, name)

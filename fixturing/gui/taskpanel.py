@@ -1,0 +1,460 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""The task panel of fixture synthesis.
+
+Three boxes in FreeCAD's task view:
+
+* **Fixture synthesis** -- mode, gap tolerance, tip radius, clearance, the
+  allowed approach sides, "fewest fixels", and the Run button;
+* **Forbidden faces** -- faces where no fixel may go (added from the
+  current 3-D selection);
+* **Result** -- the verdict in words before and after the fixture, the
+  pins with their forces (selecting a row selects the pin in the 3-D
+  view) and the colour scale of the forces.
+
+Every widget has an object name (``fixturing_...``) and the panel's
+``run()`` is the Run button's slot, so scripts can drive the panel.
+"""
+
+from __future__ import annotations
+
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtCore, QtGui
+
+from ..cad import preferences
+from . import actions, animation, colors, dialogs, docsettings, paths, runner, selection
+from . import viewproviders, workflow
+
+_current = None
+
+APPROACH_SIDES = (("below", "Below"), ("above", "Above"), ("sides", "Sides"))
+
+
+def current():
+    """The open synthesis task panel, or None."""
+    return _current
+
+
+def _int(flag) -> int:
+    """An int from a Qt flag under PySide2 and PySide6."""
+    try:
+        return int(flag)
+    except TypeError:
+        return int(flag.value)
+
+
+def open_panel(doc=None):
+    """Open the panel for ``doc`` (the active document); returns it or None."""
+    doc = doc or App.ActiveDocument
+    if doc is None:
+        return None
+    if _current is not None and _current.doc_name == doc.Name:
+        return _current
+    if Gui.Control.activeDialog():
+        runner.tell("Fixturing", "Another task is open.",
+                    "Close the open task panel first, then start the fixture synthesis again.",
+                    warning=True)
+        return None
+    panel = SynthesisTaskPanel(doc)
+    Gui.Control.showDialog(panel)
+    return panel
+
+
+class ColorScale(QtGui.QWidget):
+    """The force colour scale: a gradient bar with the smallest and largest force."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.setObjectName("fixturing_legend")
+        self.setMinimumHeight(40)
+        self.range = None
+
+    def set_range(self, rng) -> None:
+        self.range = rng
+        self.setToolTip("" if rng is None else
+                        f"Pin colours: blue {rng[0]:.4g} N ... red {rng[1]:.4g} N; grey: no load")
+        self.update()
+
+    def sizeHint(self):
+        return QtCore.QSize(240, 40)
+
+    def paintEvent(self, event):  # noqa: N802 - Qt's name
+        painter = QtGui.QPainter(self)
+        painter.setRenderHint(QtGui.QPainter.Antialiasing)
+        rect = self.rect().adjusted(1, 1, -1, -1)
+        bar = QtCore.QRect(rect.left(), rect.top(), rect.width(), 16)
+        gradient = QtGui.QLinearGradient(bar.left(), 0, bar.right(), 0)
+        for t, c in colors.STOPS:
+            gradient.setColorAt(t, QtGui.QColor(colors.to_hex(c)))
+        painter.setPen(QtGui.QPen(QtGui.QColor("#555555")))
+        painter.setBrush(QtGui.QBrush(gradient if self.range is not None else QtGui.QColor("#dddddd")))
+        painter.drawRect(bar)
+        painter.setPen(QtGui.QPen(self.palette().color(QtGui.QPalette.WindowText)))
+        text_rect = QtCore.QRect(rect.left(), bar.bottom() + 3, rect.width(), rect.height() - 19)
+        if self.range is None:
+            painter.drawText(text_rect, QtCore.Qt.AlignHCenter | QtCore.Qt.AlignTop, "no loaded pins")
+        else:
+            lo, hi = self.range
+            painter.drawText(text_rect, QtCore.Qt.AlignLeft | QtCore.Qt.AlignTop, f"{lo:.4g} N")
+            painter.drawText(text_rect, QtCore.Qt.AlignRight | QtCore.Qt.AlignTop, f"{hi:.4g} N")
+        painter.end()
+
+
+def _swatch(color, size: int = 12) -> QtGui.QIcon:
+    pix = QtGui.QPixmap(size, size)
+    pix.fill(QtGui.QColor(colors.to_hex(color)))
+    return QtGui.QIcon(pix)
+
+
+class _SelectionObserver:
+    """Keeps the pin table's selection in step with the 3-D selection."""
+
+    def __init__(self, panel):
+        self.panel = panel
+
+    def _sync(self, *args):
+        try:
+            self.panel.sync_from_selection()
+        except RuntimeError:  # the panel's widgets are gone
+            pass
+
+    addSelection = removeSelection = setSelection = clearSelection = _sync  # noqa: N815
+
+
+class SynthesisTaskPanel:
+    """Fixture synthesis: settings, forbidden faces, Run, result table."""
+
+    def __init__(self, doc):
+        global _current
+        self.doc_name = doc.Name
+        prefs = preferences.load()
+        self.setup = self._build_setup(prefs)
+        self.forbidden_box = self._build_forbidden()
+        self.result_box = self._build_result()
+        self.form = [self.setup, self.forbidden_box, self.result_box]
+        for entry in docsettings.forbidden(doc):
+            self._add_forbidden_item(entry)
+        grp = actions.result_group(doc)
+        if grp is not None:
+            self.show_result(grp, actions.last_run(doc))
+        else:
+            self.before.setText("Not analysed yet: press Run to analyse the assembly "
+                                "and synthesise a fixture.")
+        self._selecting = False
+        self.observer = _SelectionObserver(self)
+        Gui.Selection.addObserver(self.observer)
+        _current = self
+
+    # ------------------------------------------------------------------ widgets
+
+    @property
+    def doc(self):
+        return App.listDocuments().get(self.doc_name)
+
+    def _build_setup(self, prefs) -> QtGui.QWidget:
+        w = QtGui.QWidget()
+        w.setObjectName("fixturing_setup")
+        w.setWindowTitle("Fixture synthesis")
+        w.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing_Synthesize")))
+        layout = QtGui.QVBoxLayout(w)
+        form = QtGui.QFormLayout()
+        self.mode = dialogs.mode_combo("fixturing_mode")
+        dialogs.set_mode(self.mode, str(prefs["mode"]))
+        self.tolerance = dialogs._spin("fixturing_tolerance", 0.0, 1000.0, 5, " mm", special="automatic",
+                                       step=0.001, tip="Largest gap still counted as contact")
+        self.tolerance.setValue(float(prefs["tolerance"]))
+        self.tip_radius = dialogs._spin("fixturing_tip_radius", 0.0, 1e4, 3, " mm", special="point",
+                                        tip="Radius of a fixel's tip")
+        self.tip_radius.setValue(float(prefs["tip_radius"]))
+        self.clearance = dialogs._spin("fixturing_clearance", 0.0, 1e5, 3, " mm", special="automatic",
+                                       tip="Free length a fixel needs along the face normal")
+        self.clearance.setValue(float(prefs["clearance"]))
+        form.addRow("Mode:", self.mode)
+        form.addRow("Gap tolerance:", self.tolerance)
+        form.addRow("Tip radius:", self.tip_radius)
+        form.addRow("Clearance:", self.clearance)
+        sides = QtGui.QHBoxLayout()
+        self.approach = {}
+        for key, text in APPROACH_SIDES:
+            box = QtGui.QCheckBox(text)
+            box.setObjectName(f"fixturing_approach_{key}")
+            box.setChecked(True)
+            box.setToolTip(f"Fixels may approach from {text.lower()}")
+            sides.addWidget(box)
+            self.approach[key] = box
+        form.addRow("Approach from:", sides)
+        layout.addLayout(form)
+        self.fewest = QtGui.QCheckBox("Fewest fixels (slower: mixed-integer program)")
+        self.fewest.setObjectName("fixturing_fewest")
+        layout.addWidget(self.fewest)
+        buttons = QtGui.QHBoxLayout()
+        self.run_button = QtGui.QPushButton(QtGui.QIcon(paths.icon("Fixturing_Synthesize")), "Run")
+        self.run_button.setObjectName("fixturing_run")
+        self.run_button.setToolTip("Analyse the assembly and synthesise a fixture")
+        self.run_button.clicked.connect(self.run)
+        self.animate_button = QtGui.QPushButton(QtGui.QIcon(paths.icon("Fixturing_AnimateFall")),
+                                                "Show fall")
+        self.animate_button.setObjectName("fixturing_animate")
+        self.animate_button.setToolTip("Animate how the parts fall without the fixture")
+        self.animate_button.clicked.connect(self.animate)
+        buttons.addWidget(self.run_button, 2)
+        buttons.addWidget(self.animate_button, 1)
+        layout.addLayout(buttons)
+        self.status = QtGui.QLabel("")
+        self.status.setObjectName("fixturing_status")
+        self.status.setWordWrap(True)
+        layout.addWidget(self.status)
+        return w
+
+    def _build_forbidden(self) -> QtGui.QWidget:
+        w = QtGui.QWidget()
+        w.setObjectName("fixturing_forbidden_box")
+        w.setWindowTitle("Forbidden faces")
+        w.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing_ForbidFaces")))
+        layout = QtGui.QVBoxLayout(w)
+        self.forbidden = QtGui.QListWidget()
+        self.forbidden.setObjectName("fixturing_forbidden")
+        self.forbidden.setSelectionMode(QtGui.QAbstractItemView.ExtendedSelection)
+        self.forbidden.setMaximumHeight(84)
+        self.forbidden.setToolTip("No fixel is placed on these faces")
+        layout.addWidget(self.forbidden)
+        row = QtGui.QHBoxLayout()
+        self.add_button = QtGui.QPushButton("Add selected faces")
+        self.add_button.setObjectName("fixturing_forbid_add")
+        self.add_button.setToolTip("Add the faces selected in the 3-D view")
+        self.add_button.clicked.connect(self.add_selected_faces)
+        self.remove_button = QtGui.QPushButton("Remove")
+        self.remove_button.setObjectName("fixturing_forbid_remove")
+        self.remove_button.clicked.connect(self.remove_forbidden)
+        row.addWidget(self.add_button)
+        row.addWidget(self.remove_button)
+        layout.addLayout(row)
+        return w
+
+    def _build_result(self) -> QtGui.QWidget:
+        w = QtGui.QWidget()
+        w.setObjectName("fixturing_result_box")
+        w.setWindowTitle("Result")
+        w.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing")))
+        layout = QtGui.QVBoxLayout(w)
+        self.before = QtGui.QLabel("")
+        self.before.setObjectName("fixturing_before")
+        self.before.setWordWrap(True)
+        self.after = QtGui.QLabel("")
+        self.after.setObjectName("fixturing_after")
+        self.after.setWordWrap(True)
+        layout.addWidget(self.before)
+        layout.addWidget(self.after)
+        legend = QtGui.QHBoxLayout()
+        self.legend = ColorScale()
+        grey = QtGui.QLabel()
+        grey.setPixmap(_swatch(colors.LOCATOR_GREY).pixmap(12, 12))
+        legend.addWidget(QtGui.QLabel("Force:"))
+        legend.addWidget(self.legend, 1)
+        legend.addWidget(grey)
+        legend.addWidget(QtGui.QLabel("0 N"))
+        layout.addLayout(legend)
+        self.table = QtGui.QTableWidget(0, 4)
+        self.table.setObjectName("fixturing_fixels")
+        self.table.setHorizontalHeaderLabels(["Pin", "Part", "Face", "Force (N)"])
+        self.table.setSelectionBehavior(QtGui.QAbstractItemView.SelectRows)
+        self.table.setSelectionMode(QtGui.QAbstractItemView.ExtendedSelection)
+        self.table.setEditTriggers(QtGui.QAbstractItemView.NoEditTriggers)
+        self.table.verticalHeader().setVisible(False)
+        self.table.horizontalHeader().setStretchLastSection(True)
+        self.table.setMinimumHeight(160)
+        self.table.itemSelectionChanged.connect(self._select_pins)
+        layout.addWidget(self.table)
+        return w
+
+    # ------------------------------------------------------------------ options
+
+    def options(self) -> dict:
+        """The options of :func:`fixturing.gui.actions.fixture` the widgets show."""
+        approach = [k for k, box in self.approach.items() if box.isChecked()]
+        if len(approach) == len(self.approach):
+            approach = []
+        tolerance = float(self.tolerance.value())
+        clearance = float(self.clearance.value())
+        return {
+            "mode": dialogs.mode_of(self.mode),
+            "tolerance": tolerance if tolerance > 0 else None,
+            "tip_radius": float(self.tip_radius.value()),
+            "clearance": clearance if clearance > 0 else None,
+            "forbid": self.forbidden_entries(),
+            "approach": approach,
+            "fewest": bool(self.fewest.isChecked()),
+        }
+
+    def forbidden_entries(self) -> list[str]:
+        return [self.forbidden.item(i).text() for i in range(self.forbidden.count())]
+
+    def _add_forbidden_item(self, entry: str) -> bool:
+        if entry in self.forbidden_entries():
+            return False
+        item = QtGui.QListWidgetItem(QtGui.QIcon(paths.icon("Fixturing_ForbidFaces")), entry)
+        self.forbidden.addItem(item)
+        return True
+
+    def add_forbidden(self, entries) -> int:
+        """Add ``Object.FaceN`` entries to the list; returns how many were new."""
+        return sum(1 for e in entries if self._add_forbidden_item(str(e)))
+
+    def add_selected_faces(self) -> int:
+        faces = selection.selected_faces(self.doc)
+        if not faces:
+            self.status.setText("Select one or more faces in the 3-D view first.")
+            return 0
+        added = self.add_forbidden(faces)
+        self.status.setText(f"{added} face(s) added to the forbidden faces.")
+        return added
+
+    def remove_forbidden(self) -> int:
+        rows = sorted({self.forbidden.row(i) for i in self.forbidden.selectedItems()}, reverse=True)
+        for row in rows:
+            self.forbidden.takeItem(row)
+        return len(rows)
+
+    # ------------------------------------------------------------------ running
+
+    def run(self):
+        """Analyse and synthesise with the panel's options (the Run button)."""
+        doc = self.doc
+        if doc is None:
+            return None
+        options = self.options()
+        if not any(box.isChecked() for box in self.approach.values()):
+            runner.tell("Fixturing", "No approach side allowed.",
+                        "Tick at least one of Below, Above and Sides.", warning=True)
+            return None
+        self.status.setText("Running...")
+        self.run_button.setEnabled(False)
+        try:
+            result = workflow.fixture(doc, options)
+        finally:
+            self.run_button.setEnabled(True)
+        if result is None:
+            self.status.setText("No change to the document.")
+            return None
+        grp, run = result
+        self.show_result(grp, run)
+        return grp
+
+    def animate(self):
+        doc = self.doc
+        if doc is None:
+            return None
+        anim = animation.play(doc)
+        if anim is None:
+            self.status.setText("No fall-down motion to show: run an analysis of an unstable "
+                                "assembly first.")
+        return anim
+
+    def show_result(self, grp, run=None) -> None:
+        """Fill the verdict labels, the pin table and the legend from ``grp``."""
+        if run is not None:
+            before, after = workflow.summary(run)
+        else:
+            analysis = grp.Mode == "analysis"
+            before = f"{grp.VerdictBefore}: {grp.Summary}" if analysis else grp.VerdictBefore
+            after = "" if analysis else f"{grp.VerdictAfter}: {grp.Summary}"
+        self.before.setText(f"<b>Without fixture:</b> {before}")
+        self.after.setText(f"<b>With fixture:</b> {after}" if after else "")
+        pins = viewproviders.fixels_of(grp)
+        painted = viewproviders.pin_colors(grp)
+        self.table.blockSignals(True)
+        self.table.setRowCount(len(pins))
+        for row, pin in enumerate(pins):
+            part = pin.Part.Label if pin.Part is not None else pin.PartName
+            cells = [pin.Name, part, pin.Face, f"{float(pin.Force):.4g}"]
+            for col, text in enumerate(cells):
+                item = QtGui.QTableWidgetItem(text)
+                item.setData(QtCore.Qt.UserRole, pin.Name)
+                if col == 0:
+                    item.setIcon(_swatch(painted.get(pin.Name, colors.LOCATOR_GREY)))
+                if col == 3:
+                    item.setTextAlignment(_int(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter))
+                self.table.setItem(row, col, item)
+        self.table.resizeColumnsToContents()
+        self.table.blockSignals(False)
+        self.legend.set_range(viewproviders.force_range(grp))
+        total = sum(float(p.Force) for p in pins)
+        locators = sum(1 for p in pins if painted.get(p.Name) == colors.LOCATOR_GREY)
+        text = f"{len(pins)} pin(s), total force {total:.4g} N"
+        if locators:
+            text += f", {locators} locating pin(s) without load"
+        self.status.setText(text + "." if pins else "No pins.")
+
+    def _select_pins(self):
+        doc = self.doc
+        if doc is None:
+            return
+        names = []
+        for item in self.table.selectedItems():
+            name = item.data(QtCore.Qt.UserRole)
+            if name and name not in names:
+                names.append(name)
+        self._selecting = True
+        try:
+            selection.select_objects(doc, names)
+        finally:
+            self._selecting = False
+
+    def sync_from_selection(self) -> None:
+        """Select the table rows of the pins selected in the tree or 3-D view."""
+        doc = self.doc
+        if self._selecting or doc is None:
+            return
+        names = {o.Name for o in Gui.Selection.getSelection(doc.Name)}
+        model = self.table.selectionModel()
+        self.table.blockSignals(True)
+        try:
+            self.table.clearSelection()
+            for row in range(self.table.rowCount()):
+                item = self.table.item(row, 0)
+                if item is not None and item.data(QtCore.Qt.UserRole) in names:
+                    flags = QtCore.QItemSelectionModel.Select | QtCore.QItemSelectionModel.Rows
+                    model.select(self.table.model().index(row, 0), flags)
+        finally:
+            self.table.blockSignals(False)
+
+    def selected_pins(self) -> list[str]:
+        """Names of the pins whose rows are selected."""
+        rows = sorted({i.row() for i in self.table.selectedItems()})
+        return [self.table.item(r, 0).data(QtCore.Qt.UserRole) for r in rows]
+
+    def select_row(self, row: int) -> None:
+        """Select a row of the pin table (and so the pin in the 3-D view)."""
+        self.table.clearSelection()
+        self.table.selectRow(row)
+
+    # ------------------------------------------------------------------ task dialog
+
+    def getStandardButtons(self):  # noqa: N802 - FreeCAD's name
+        return _int(QtGui.QDialogButtonBox.Close)
+
+    def isAllowedAlterSelection(self):  # noqa: N802
+        return True
+
+    def isAllowedAlterView(self):  # noqa: N802
+        return True
+
+    def isAllowedAlterDocument(self):  # noqa: N802
+        return True
+
+    def _close(self):
+        global _current
+        if _current is self:
+            _current = None
+        try:
+            Gui.Selection.removeObserver(self.observer)
+        except Exception:  # noqa: BLE001 - already removed
+            pass
+        Gui.Control.closeDialog()
+        return True
+
+    def accept(self):
+        return self._close()
+
+    def reject(self):
+        return self._close()

@@ -1,0 +1,189 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""View providers of the result objects: icons, colours, double-click.
+
+:func:`attach` is called by :func:`fixturing.cad.results.write_results`
+whenever FreeCAD runs with its GUI: it gives the result group and its
+children their view providers, colours the pins by force (blue for the
+smallest force, red for the largest, grey for pins carrying no force) and
+paints the fall-down arrows red.
+
+Saved documents name the proxy classes below by their import path: never
+move or rename them.
+"""
+
+from __future__ import annotations
+
+import FreeCAD as App
+
+from . import colors, paths
+
+FIXTURE_TYPE = "Fixturing::Fixture"
+FIXEL_TYPE = "Fixturing::Fixel"
+ARROW_TYPE = "Fixturing::MotionArrow"
+
+
+def _type(obj) -> str:
+    return str(getattr(getattr(obj, "Proxy", None), "Type", ""))
+
+
+def fixels_of(grp) -> list:
+    """The fixel (pin) objects of a result group, in order."""
+    return [o for o in getattr(grp, "Group", []) if _type(o) == FIXEL_TYPE]
+
+
+def arrows_of(grp) -> list:
+    """The fall-down arrow objects of a result group."""
+    return [o for o in getattr(grp, "Group", []) if _type(o) == ARROW_TYPE]
+
+
+class _ViewProvider:
+    """Common part of the view provider proxies (no state of their own)."""
+
+    ICON = "Fixturing"
+
+    def __init__(self, vobj=None):
+        if vobj is not None:
+            vobj.Proxy = self
+
+    def attach(self, vobj):
+        self.ViewObject = vobj
+        self.Object = vobj.Object
+
+    def getIcon(self):
+        return paths.icon(self.ICON)
+
+    def updateData(self, obj, prop):
+        return None
+
+    def onChanged(self, vobj, prop):
+        return None
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    def __getstate__(self):
+        return None
+
+    def __setstate__(self, state):
+        return None
+
+
+class ViewProviderFixture(_ViewProvider):
+    """The result group; double-click opens the synthesis task panel."""
+
+    ICON = "Fixturing"
+
+    def doubleClicked(self, vobj):
+        from . import taskpanel
+
+        taskpanel.open_panel(vobj.Object.Document)
+        return True
+
+    def setupContextMenu(self, vobj, menu):
+        return None
+
+
+class ViewProviderFixel(_ViewProvider):
+    """A pin, coloured by its force."""
+
+    ICON = "Fixturing_Fixel"
+
+
+class ViewProviderFallArrow(_ViewProvider):
+    """The fall-down motion of one part, drawn in front of the parts.
+
+    The arrow starts at the part's centre of mass, inside the part: without
+    depth test it stays visible through the part that falls.
+    """
+
+    ICON = "Fixturing_FallArrow"
+
+    def attach(self, vobj):
+        super().attach(vobj)
+        _draw_in_front(vobj)
+
+
+def _draw_in_front(vobj) -> None:
+    """Switch the depth test off for one view provider's nodes."""
+    try:
+        from pivy import coin
+    except ImportError:
+        return
+    root = getattr(vobj, "RootNode", None)
+    if root is None:
+        return
+    for i in range(root.getNumChildren()):
+        if isinstance(root.getChild(i), coin.SoDepthBuffer):
+            return
+    depth = coin.SoDepthBuffer()
+    depth.test.setValue(False)
+    root.insertChild(depth, 0)
+
+
+def _set_proxy(obj, cls) -> None:
+    vobj = getattr(obj, "ViewObject", None)
+    if vobj is None:
+        return
+    if not isinstance(getattr(vobj, "Proxy", None), cls):
+        cls(vobj)
+
+
+def _paint(obj, color, transparency: int = 0, visible: bool = True) -> None:
+    vobj = getattr(obj, "ViewObject", None)
+    if vobj is None:
+        return
+    color = tuple(float(c) for c in color[:3])
+    vobj.ShapeColor = color
+    if "Transparency" in vobj.PropertiesList:
+        vobj.Transparency = transparency
+    if "LineColor" in vobj.PropertiesList:
+        vobj.LineColor = tuple(0.35 * c for c in color)
+    if "DisplayMode" in vobj.PropertiesList:
+        try:
+            vobj.DisplayMode = "Shaded"
+        except Exception:  # noqa: BLE001 - older view providers lack the mode
+            pass
+    vobj.Visibility = visible
+
+
+def pin_colors(grp) -> dict:
+    """Object name -> colour of every pin of ``grp`` (from their Force)."""
+    pins = fixels_of(grp)
+    cols = colors.force_colors([float(p.Force) for p in pins])
+    return {p.Name: c for p, c in zip(pins, cols)}
+
+
+def force_range(grp):
+    """(smallest, largest) non-zero pin force of ``grp``, or None."""
+    return colors.force_range(float(p.Force) for p in fixels_of(grp))
+
+
+def attach(grp, run=None) -> None:
+    """Give a result group's objects their view providers and colours.
+
+    Parameters
+    ----------
+    grp : App.DocumentObject
+        A group made by :func:`fixturing.cad.results.write_results`.
+    run : fixturing.api.Run, optional
+        Not needed: colours come from the pins' ``Force`` properties, so
+        the same call recolours a result read back from a file.
+    """
+    if not App.GuiUp or grp is None:
+        return
+    _set_proxy(grp, ViewProviderFixture)
+    painted = pin_colors(grp)
+    # With pins, the fall-down arrows (the motion without the fixture) are
+    # hidden at first; "Show fall-down motion" still animates it.
+    show_arrows = not painted
+    for obj in getattr(grp, "Group", []):
+        kind = _type(obj)
+        if kind == FIXEL_TYPE:
+            _set_proxy(obj, ViewProviderFixel)
+            _paint(obj, painted.get(obj.Name, colors.LOCATOR_GREY))
+        elif kind == ARROW_TYPE:
+            _set_proxy(obj, ViewProviderFallArrow)
+            _paint(obj, colors.ARROW_RED, visible=show_arrows)

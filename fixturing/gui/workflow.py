@@ -1,0 +1,105 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""Analyse / synthesise from the GUI: solve in the background, then record.
+
+1. The solve runs in a worker thread (:func:`runner.run_in_background`),
+   reading the document but not changing it.  Cancel or an error ends
+   here: the document is unchanged, errors are shown in a message box.
+2. The run is handed to :mod:`fixturing.gui.actions` (``prepare``) and the
+   same call is made through ``Gui.doCommand``, so the macro recorder sees
+   ``fa.fixture(App.getDocument('...'), mode='robust', ...)``; that call
+   writes the result in one transaction.
+"""
+
+from __future__ import annotations
+
+from .. import api
+from . import actions, runner
+
+#: Keyword arguments of :func:`actions.fixture` in the order they are recorded.
+FIXTURE_KEYS = ("mode", "tolerance", "tip_radius", "clearance", "forbid", "approach", "fewest",
+                "fixed", "density", "disturbance", "time_limit", "backend")
+ANALYZE_KEYS = ("fixed", "density", "tolerance", "backend")
+
+
+def _ordered(options: dict, keys) -> dict:
+    return {k: options.get(k) for k in keys if k in options}
+
+
+def analyze(doc, options: dict | None = None):
+    """Analyse ``doc`` with a progress dialog; returns (group, run) or None."""
+    options = _ordered(dict(options or {}), ANALYZE_KEYS)
+    clean = actions._clean(options)
+    try:
+        run = runner.run_in_background(lambda: api.analyze_path(doc, **clean),
+                                       label=f"Analysing the stability of '{doc.Label}'...")
+    except runner.Cancelled:
+        runner.status("analysis cancelled; the document was not changed")
+        return None
+    except Exception as exc:  # noqa: BLE001 - shown in words
+        runner.show_error(exc, action="analyse the stability", doc=doc, hint=hint(doc))
+        return None
+    return _record(doc, "analyze", options, run, "record the analysis")
+
+
+def fixture(doc, options: dict | None = None):
+    """Synthesise a fixture for ``doc``; returns (group, run) or None."""
+    options = _ordered(dict(options or {}), FIXTURE_KEYS)
+    if options.get("forbid") is None:
+        options["forbid"] = actions.forbidden_faces(doc)
+    clean = actions._clean(options)
+    try:
+        run = runner.run_in_background(lambda: api.fixture_path(doc, **clean),
+                                       label=f"Synthesising a fixture for '{doc.Label}'...")
+    except runner.Cancelled:
+        runner.status("synthesis cancelled; the document was not changed")
+        return None
+    except Exception as exc:  # noqa: BLE001 - shown in words
+        runner.show_error(exc, action="synthesise a fixture", doc=doc, hint=hint(doc))
+        return None
+    return _record(doc, "fixture", options, run, "record the fixture")
+
+
+def _record(doc, kind: str, options: dict, run, action: str):
+    func = "analyze" if kind == "analyze" else "fixture"
+    actions.prepare(doc, kind, options, run)
+    # A synthesis always records its forbidden faces, even none, so that a
+    # replayed macro does not pick up faces stored later in the document.
+    keep = ("forbid",) if kind == "fixture" else ()
+    try:
+        runner.doc_call(func, doc, keep=keep, **options)
+    except Exception as exc:  # noqa: BLE001 - shown in words
+        actions._prepared.pop(doc.Name, None)
+        runner.show_error(exc, action=action, doc=doc)
+        return None
+    grp = actions.result_group(doc)
+    return grp, run
+
+
+def hint(doc) -> str:
+    """Advice for a failed analysis: hidden objects are not parts."""
+    shapes = [o for o in doc.Objects if "Shape" in o.PropertiesList and not _ours(o)]
+    hidden = [o for o in shapes if not getattr(o, "Visibility", True)]
+    if shapes and len(hidden) == len(shapes):
+        return ("Every object of the document is hidden, and hidden objects are not "
+                "analysed. Show the parts (select them and press Space) and try again.")
+    return ""
+
+
+def _ours(obj) -> bool:
+    module = str(getattr(type(getattr(obj, "Proxy", None)), "__module__", "") or "")
+    return module.startswith("fixturing")
+
+
+def summary(run) -> tuple[str, str]:
+    """(verdict before, verdict after) of a run in words."""
+    res, syn = run.analysis, run.synthesis
+    before = res.summary()
+    if syn is None:
+        if run.settings.get("mode") is None:
+            after = ""
+        else:
+            after = "no fixture needed: the assembly stands as it is"
+    else:
+        verdict = syn.verification.verdict if syn.verification is not None else "not verified"
+        after = f"{verdict}: {syn.message}"
+    return before, after

@@ -1,0 +1,149 @@
+"""The GUI's document actions without a GUI (as a replayed macro runs them).
+
+These run in the test process with FreeCAD's App side only, like
+``freecadcmd``: the lines the GUI records must work there.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import uuid
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from fixturing.core.errors import InputError  # noqa: E402
+
+try:
+    from fixturing.cad import import_freecad  # noqa: E402
+
+    App = import_freecad()
+except InputError:  # pragma: no cover - FreeCAD missing
+    pytest.skip("FreeCAD is not importable", allow_module_level=True)
+
+EXAMPLE = ROOT / "resources" / "examples" / "table_and_boxes.FCStd"
+
+
+@pytest.fixture
+def doc(tmp_path):
+    path = tmp_path / f"t{uuid.uuid4().hex[:8]}.FCStd"
+    shutil.copyfile(EXAMPLE, path)
+    document = App.openDocument(str(path))
+    document.UndoMode = 1
+    yield document
+    App.closeDocument(document.Name)
+
+
+@pytest.fixture
+def fa():
+    import fixturing.gui.actions as actions
+
+    return actions
+
+
+def test_no_gui_modules_loaded(fa):
+    assert "FreeCADGui" not in sys.modules or App.GuiUp
+
+
+def test_fixture_is_one_transaction(doc, fa):
+    n = len(doc.Objects)
+    grp = fa.fixture(doc, mode="gravity")
+    assert grp.Name == "Fixture" and doc.UndoNames == [fa.T_FIXTURE]
+    pins = [o for o in grp.Group if o.Name.startswith("Fixel")]
+    assert pins and all(p.Force >= 0 for p in pins)
+    assert '"kind": "fixture"' in grp.RunOptions
+    doc.undo()
+    assert len(doc.Objects) == n
+
+
+def test_error_aborts_and_leaves_document(doc, fa):
+    n = len(doc.Objects)
+    with pytest.raises(InputError, match="NoSuchPart"):
+        fa.fixture(doc, forbid=["NoSuchPart.Face1"])
+    assert len(doc.Objects) == n and doc.UndoNames == []
+    with pytest.raises(InputError, match="no object named"):
+        fa.set_fixed(doc, ["Nope"])
+    with pytest.raises(InputError, match="positive"):
+        fa.set_density(doc, ["Table"], density=-1.0)
+    assert doc.UndoNames == []
+
+
+def test_fixed_density_mass_and_forbidden(doc, fa):
+    fa.set_fixed(doc, ["Table"], True)
+    assert doc.Table.Fixed is True
+    fa.set_fixed(doc, ["Table"], False)
+    assert doc.Table.Fixed is False
+    fa.set_density(doc, ["StandingBox"], density=2700)
+    assert doc.StandingBox.Density == 2700.0
+    fa.set_density(doc, ["StandingBox"], mass=1.5)
+    assert doc.StandingBox.Mass == 1.5 and "Density" not in doc.StandingBox.PropertiesList
+    fa.forbid_faces(doc, ["StandingBox.Face6", "StandingBox.Face6", "LeaningBox.Face2"])
+    assert fa.forbidden_faces(doc) == ["StandingBox.Face6", "LeaningBox.Face2"]
+    fa.allow_faces(doc, ["StandingBox.Face6"])
+    assert fa.forbidden_faces(doc) == ["LeaningBox.Face2"]
+    assert len(doc.UndoNames) == 6
+    doc.undo()
+    assert fa.forbidden_faces(doc) == ["StandingBox.Face6", "LeaningBox.Face2"]
+
+
+def test_prepared_run_is_used_once(doc, fa):
+    from fixturing import api
+
+    run = api.analyze_path(doc)
+    fa.prepare(doc, "analyze", {}, run)
+    fa.analyze(doc)
+    assert fa.last_run(doc) is run
+    fa.prepare(doc, "analyze", {"tolerance": 0.1}, run)
+    fa.analyze(doc)  # other options: solves again
+    assert fa.last_run(doc) is not run
+
+
+def test_export_report_after_reopen(doc, fa, tmp_path):
+    fa.analyze(doc)
+    fa._last.clear()  # as after reopening: the run is computed again
+    written = fa.export_report(doc, tmp_path / "r" / "report.html")
+    names = sorted(p.name for p in written)
+    assert names == ["report.html", "report.json"]
+
+
+def test_settings_object_survives_save(doc, fa, tmp_path):
+    fa.forbid_faces(doc, ["StandingBox.Face6"])
+    path = tmp_path / "saved.FCStd"
+    doc.saveCopy(str(path))
+    again = App.openDocument(str(path))
+    try:
+        assert again.Name != doc.Name
+        assert fa.forbidden_faces(again) == ["StandingBox.Face6"]
+        grp = fa.fixture(again, mode="gravity")
+        assert '"forbid": ["StandingBox.Face6"]' in grp.RunOptions
+    finally:
+        App.closeDocument(again.Name)
+
+
+def test_recorded_macro_replays_without_gui(gui_run, tmp_path):
+    """The lines recorded in the GUI run on a fresh copy of the file."""
+    lines = gui_run[0].get("macro") or []
+    if not lines:
+        pytest.skip("the GUI run recorded nothing")
+    path = tmp_path / "table_and_boxes.FCStd"
+    shutil.copyfile(EXAMPLE, path)
+    if "table_and_boxes" in App.listDocuments():
+        App.closeDocument("table_and_boxes")
+    (tmp_path / "report").mkdir()
+    document = App.openDocument(str(path))
+    assert document.Name == "table_and_boxes"
+    try:
+        namespace = {"App": App, "FreeCAD": App}
+        for line in lines:
+            line = line.replace(str(gui_run[2]), str(tmp_path))
+            exec(compile(line, "<macro>", "exec"), namespace)  # noqa: S102 - the recorded macro
+        assert document.getObject("Fixture") is None  # the last line cleared the results
+        assert document.Table.Fixed is True and document.LeaningBox.Density == 2700.0
+        assert (tmp_path / "report" / "table_report.html").is_file()
+    finally:
+        App.closeDocument(document.Name)

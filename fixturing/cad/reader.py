@@ -187,6 +187,8 @@ class _Walk:
     leaves: list = field(default_factory=list)
     problems: list = field(default_factory=list)
     problem_names: set = field(default_factory=set)
+    show_hidden: bool = False
+    hidden_skipped: int = 0
 
 
 # --------------------------------------------------------------------------- helpers
@@ -443,7 +445,10 @@ def _visit(obj: Any, parent: Any | None, path: list, walk: _Walk) -> None:
     """
     if len(path) > _MAX_DEPTH or any(_same(o, obj) for o in _flat(path)):
         return
-    if _never_a_part(obj) or not _visible_in(parent, obj) or _consumed(obj):
+    if _never_a_part(obj) or _consumed(obj):
+        return
+    if not walk.show_hidden and not _visible_in(parent, obj):
+        walk.hidden_skipped += 1
         return
     entry = _Entry(obj.Name, [obj])
     _expand(obj, obj, [*path, entry], walk)
@@ -579,6 +584,12 @@ def _find(doc: Any) -> tuple[list[SolidRecord], list[str]]:
     walk = _Walk()
     for obj in _top_level(doc):
         _visit(obj, None, [], walk)
+    if not walk.leaves and walk.hidden_skipped:
+        # Every candidate is hidden, as in documents written by scripts
+        # without the GUI (their view data is missing): use them all.
+        walk = _Walk(show_hidden=True)
+        for obj in _top_level(doc):
+            _visit(obj, None, [], walk)
 
     records: list[SolidRecord] = []
     for leaf in walk.leaves:

@@ -36,7 +36,7 @@ def analyze(doc, options: dict | None = None):
         runner.status("analysis cancelled; the document was not changed")
         return None
     except Exception as exc:  # noqa: BLE001 - shown in words
-        runner.show_error(exc, action="analyse the stability", doc=doc, hint=hint(doc))
+        runner.show_error(exc, action="analyse the stability", doc=doc)
         return None
     return _record(doc, "analyze", options, run, "record the analysis")
 
@@ -54,7 +54,7 @@ def fixture(doc, options: dict | None = None):
         runner.status("synthesis cancelled; the document was not changed")
         return None
     except Exception as exc:  # noqa: BLE001 - shown in words
-        runner.show_error(exc, action="synthesise a fixture", doc=doc, hint=hint(doc))
+        runner.show_error(exc, action="synthesise a fixture", doc=doc)
         return None
     return _record(doc, "fixture", options, run, "record the fixture")
 
@@ -73,16 +73,6 @@ def _record(doc, kind: str, options: dict, run, action: str):
         return None
     grp = actions.result_group(doc)
     return grp, run
-
-
-def hint(doc) -> str:
-    """Advice for a failed analysis: hidden objects are not parts."""
-    shapes = [o for o in doc.Objects if "Shape" in o.PropertiesList and not _ours(o)]
-    hidden = [o for o in shapes if not getattr(o, "Visibility", True)]
-    if shapes and len(hidden) == len(shapes):
-        return ("Every object of the document is hidden, and hidden objects are not "
-                "analysed. Show the parts (select them and press Space) and try again.")
-    return ""
 
 
 def _ours(obj) -> bool:

@@ -232,11 +232,11 @@ def _():
 
 @step("error_message")
 def _():
-    # Opened in the GUI without GuiDocument.xml, every object is hidden, and
-    # hidden objects are not parts: the analysis has nothing to analyse.
+    # Bad input: with the floor no longer fixed, nothing holds the parts and
+    # the analysis refuses to run.  The document must stay as it was.
     doc = STATE["doc"]
-    for obj in doc.Objects:
-        obj.ViewObject.Visibility = False
+    doc.Floor.Fixed = False
+    doc.recompute()
     doc.clearUndos() if hasattr(doc, "clearUndos") else None
     before = doc_state(doc)
     def close(box):
@@ -247,6 +247,9 @@ def _():
     Gui.runCommand("Fixturing_Analyze")
     wait(0.2)
     after = doc_state(doc)
+    doc.Floor.Fixed = True
+    doc.recompute()
+    doc.clearUndos() if hasattr(doc, "clearUndos") else None
     return {"dialog": last_dialog(), "unchanged": before == after, "pending": PILOT.pending()}
 
 

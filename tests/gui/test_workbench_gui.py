@@ -55,7 +55,7 @@ def test_error_shown_in_message_box_and_document_unchanged(step):
     dialog = err["dialog"]
     assert dialog["class"] == "QMessageBox" and dialog["expected"] == "error"
     assert "table_and_boxes" in dialog["text"] + dialog["informative"]
-    assert "hidden" in dialog["informative"]
+    assert "nothing is fixed" in dialog["informative"]
     assert not dialog["details"], "a workbench error must not come with a traceback"
     assert err["unchanged"]
 

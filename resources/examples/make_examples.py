@@ -52,6 +52,8 @@ def table_and_boxes(path: str) -> str:
     for ob, label in ((table, "Table"), (box_a, "Standing box"), (box_b, "Leaning box")):
         ob.Label = label
     doc.recompute()
+    if os.path.exists(path):
+        os.remove(path)  # no numbered backup copy next to the example
     doc.saveAs(path)
     App.closeDocument(doc.Name)
     return path

@@ -39,6 +39,8 @@ test: test-core test-gui
 # Core and CAD tests (everything under tests/ except the GUI directory).
 test-core: setup
 	$(PYTEST) tests -q --ignore=$(GUI_TESTS)
+	@echo "core tests again with SciPy's HiGHS wrappers (what FreeCAD users without highspy get):"
+	FIXTURING_LP_BACKEND=scipy $(PYTEST) tests/core -q
 
 # GUI tests need a display: run them under Xvfb.  Skipped (with a note) while
 # tests/gui holds no test files; pytest's "no tests collected" (exit 5) is not

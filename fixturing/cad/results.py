@@ -102,7 +102,7 @@ def write_results(doc, run, *, label: str = "Fixture") -> object:
             ob.Start = objects._vec(part.com)
             ob.Velocity = objects._vec(m.v)
             ob.AngularVelocity = objects._vec(m.w)
-            ob.ArrowLength = 2.0 * pin_len * float(np.linalg.norm(m.v))
+            ob.ArrowLength = max(2.0 * pin_len * float(np.linalg.norm(m.v)), 0.75 * pin_len)
             ob.ArrowRadius = pin_r * 0.6
             children.append(ob)
     grp.Group = children

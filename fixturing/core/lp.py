@@ -94,6 +94,19 @@ class LPResult:
         return self.status in SOLUTION_READABLE and self.x is not None
 
 
+def resolve_backend(backend: str | None = None) -> str:
+    """The backend a solve uses: the argument, ``FIXTURING_LP_BACKEND``, else highspy if installed."""
+    use = backend or os.environ.get("FIXTURING_LP_BACKEND") or ("highspy" if highspy is not None else "scipy")
+    if use not in ("highspy", "scipy"):
+        raise ValueError(f"unknown LP backend {use!r} (use highspy or scipy)")
+    return use
+
+
+def has_qp(backend: str | None = None) -> bool:
+    """True if the backend solves quadratic programs (HiGHS through highspy)."""
+    return resolve_backend(backend) == "highspy" and highspy is not None
+
+
 _BANNER_DONE = False
 
 
@@ -154,7 +167,8 @@ def solve(
     time_limit : float, optional
         Seconds.
     backend : {"highspy", "scipy"}, optional
-        Force a backend; default is highspy when available.
+        Force a backend; default is the environment variable
+        ``FIXTURING_LP_BACKEND``, else highspy when available.
     hessian_diag : (n,) array, optional
         Diagonal of a convex quadratic term (HiGHS QP).  Only highspy solves
         it; with the SciPy backend the term is dropped and the LP is solved.
@@ -179,7 +193,7 @@ def solve(
     A = sp.vstack(blocks, format="csc") if blocks else sp.csc_matrix((0, n))
     row_lo = np.concatenate(lo) if lo else np.zeros(0)
     row_hi = np.concatenate(hi) if hi else np.zeros(0)
-    use = backend or ("highspy" if highspy is not None else "scipy")
+    use = resolve_backend(backend)
     t0 = time.perf_counter()
     if use == "highspy":
         if highspy is None:

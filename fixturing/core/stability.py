@@ -181,7 +181,7 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
     # of the force polytope.  The QP costs about twice the LP, so large
     # models (and SciPy's fallback, which has no QP) solve the LP min sum(c):
     # any compressive equilibrium certifies the verdict.
-    qp = lp.highspy is not None and backend != "scipy" and n <= QP_MAX_POINTS
+    qp = lp.has_qp(backend) and n <= QP_MAX_POINTS
     res = lp.solve(np.zeros(n) if qp else np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend,
                    hessian_diag=np.ones(n) if qp else None)
     solves.append(_stat("force", res))
@@ -250,7 +250,7 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
     # Least squares where HiGHS' QP is at hand: the steepest feasible descent,
     # independent of the world axes (a small energy rate keeps the box
     # bounds inactive); else least L1 (the LP).
-    qp = lp.highspy is not None and backend != "scipy" and nq <= 6 * QP_MAX_POINTS
+    qp = lp.has_qp(backend) and nq <= 6 * QP_MAX_POINTS
     row = sp.csr_matrix(np.concatenate([-wm.g, wm.g])[None, :])
     extra_b = np.array([(0.05 if qp else 0.9) * best])
     if wm.spin_axes:

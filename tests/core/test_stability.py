@@ -815,7 +815,7 @@ def test_force_and_velocity_formulations_agree():
         tol = TIGHT.resolved(asm.size)
         contacts = find_contacts(asm, tol).contacts
         wm = build_wrench(asm, contacts)
-        for backend in ("highspy", "scipy"):
+        for backend in ("highspy", "scipy") if lp.highspy is not None else ("scipy",):
             c, resid = equilibrium_forces(wm, tol, [], backend)
             motion, rate = fall_down_motion(wm, tol, [], backend)
             assert (c is not None) == (not motion), backend

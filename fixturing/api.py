@@ -211,8 +211,11 @@ def result_dict(run: Run) -> dict:
     return fixture_dict(run.analysis, run.synthesis, run.settings)
 
 
-def write_outputs(run: Run, *, json_path=None, report=None, csv_path=None, save=None) -> list[Path]:
+def write_outputs(run: Run, *, json_path=None, report=None, csv_path=None, save=None,
+                  extra_pictures=None) -> list[Path]:
     """Write the requested JSON, HTML, CSV and FCStd outputs of a run.
+
+    ``extra_pictures`` (PNG paths) are added to the HTML report's pictures.
 
     Returns
     -------
@@ -227,9 +230,10 @@ def write_outputs(run: Run, *, json_path=None, report=None, csv_path=None, save=
 
         Path(report).parent.mkdir(parents=True, exist_ok=True)
         if run.settings.get("mode") is None:
-            written.append(write_analysis_html(report, run.analysis))
+            written.append(write_analysis_html(report, run.analysis, extra_pictures=extra_pictures))
         else:
-            written.append(write_html(report, run.analysis, run.synthesis, settings=run.settings))
+            written.append(write_html(report, run.analysis, run.synthesis, settings=run.settings,
+                                      extra_pictures=extra_pictures))
     if csv_path:
         from .report.csvout import write_contacts_csv, write_fixels_csv
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+import tempfile
 from contextlib import contextmanager
 from typing import Iterable, Sequence
 
@@ -384,4 +385,26 @@ def export_report(doc, report, *, json_path=None):
             run = api.fixture_path(doc, **options)
         else:
             run = api.analyze_path(doc, **options)
-    return api.write_outputs(run, json_path=json_path or None, report=report)
+    with tempfile.TemporaryDirectory() as tmp:
+        view = _snapshot_3d_view(doc, os.path.join(tmp, "FreeCAD_3-D_view.png"))
+        return api.write_outputs(run, json_path=json_path or None, report=report,
+                                 extra_pictures=[view] if view else None)
+
+
+def _snapshot_3d_view(doc, path: str) -> str | None:
+    """The document's 3-D view as a PNG when the GUI is up, else None."""
+    import FreeCAD as App
+
+    if not App.GuiUp:
+        return None
+    try:
+        import FreeCADGui as Gui
+
+        gdoc = Gui.getDocument(doc.Name)
+        view = gdoc.ActiveView if gdoc is not None else None
+        if view is None or not hasattr(view, "saveImage"):
+            return None
+        view.saveImage(path, 1000, 750, "White")
+    except Exception:  # noqa: BLE001 - the report is still written without it
+        return None
+    return path if os.path.exists(path) else None

@@ -192,11 +192,13 @@ def _default_pictures(before: AnalysisResult, syn) -> tuple[list[str], str]:
     return figures, ""
 
 
-def _pictures_html(before: AnalysisResult, syn, pictures: list[Path] | None) -> str:
+def _pictures_html(before: AnalysisResult, syn, pictures: list[Path] | None,
+                   extra: list[Path] | None = None) -> str:
     if pictures is None:
         figures, note = _default_pictures(before, syn)
     else:
         figures, note = [_img(p, Path(p).stem) for p in pictures], ""
+    figures += [_img(p, Path(p).stem.replace("_", " ")) for p in (extra or [])]
     body = '<div class="figures">' + "".join(figures) + "</div>" if figures else ""
     if note:
         body += f'<p class="note">{_e(note)}</p>'
@@ -397,6 +399,7 @@ def write_html(
     *,
     settings: dict,
     pictures: list[Path] | None = None,
+    extra_pictures: list[Path] | None = None,
     now: datetime | None = None,
 ) -> Path:
     """Write the fixture report as one self-contained HTML file.
@@ -416,6 +419,9 @@ def write_html(
         PNG files to embed.  By default the assembly is rendered with its
         fixels and, when it is unstable, with its fall-down motion (needs
         matplotlib; without it the report says so and has no pictures).
+    extra_pictures : list of Path, optional
+        PNG files shown after those (e.g. FreeCAD's 3-D view), captioned
+        by their file names.
     now : datetime, optional
         Date shown in the title (default: the current time).
 
@@ -439,7 +445,7 @@ def write_html(
         boxes.append(_verdict_box("after", ver.verdict if ver.ok or ver.verdict == UNSTABLE else NEUTRAL,
                                   word, text))
     body = [top, '<div class="verdicts">' + "".join(boxes) + "</div>", _warnings(before),
-            _pictures_html(before, syn, pictures)]
+            _pictures_html(before, syn, pictures, extra_pictures)]
     if syn is not None:
         body.append(_fixels_section(before, syn))
     body += [_contacts_section(before), _motion_section(before), _parts_section(before)]
@@ -457,6 +463,7 @@ def write_analysis_html(
     res: AnalysisResult,
     *,
     pictures: list[Path] | None = None,
+    extra_pictures: list[Path] | None = None,
     now: datetime | None = None,
 ) -> Path:
     """Write the stability analysis (no fixture) as one self-contained HTML file.
@@ -480,7 +487,7 @@ def write_analysis_html(
     head, top = _header("Stability report", res, now)
     box = _verdict_box("verdict", res.verdict, _VERDICT_WORDS.get(res.verdict, res.verdict.upper()),
                        res.summary())
-    body = [top, f'<div class="verdicts">{box}</div>', _warnings(res), _pictures_html(res, None, pictures),
+    body = [top, f'<div class="verdicts">{box}</div>', _warnings(res), _pictures_html(res, None, pictures, extra_pictures),
             _contacts_section(res), _motion_section(res), _parts_section(res),
             "<h2>Settings</h2>" + _kv_table(_tolerance_items(res), "settings"),
             _solver_section(res, None), _timing_section(res, None)]

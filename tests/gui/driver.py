@@ -519,8 +519,11 @@ def _():
     Gui.runCommand("Fixturing_ExportReport")
     json_path = os.path.splitext(target)[0] + ".json"
     data = json.load(open(json_path, encoding="utf-8")) if os.path.isfile(json_path) else None
+    text = open(target, encoding="utf-8").read() if os.path.isfile(target) else ""
     return {"html": os.path.isfile(target), "json": data is not None,
             "html_size": os.path.getsize(target) if os.path.isfile(target) else 0,
+            "images": text.count("data:image/png;base64,"),
+            "has_3d_view": "FreeCAD 3-D view" in text,
             "json_keys": sorted(data)[:20] if isinstance(data, dict) else None,
             "pending": PILOT.pending()}
 

@@ -167,6 +167,8 @@ def test_export_report_writes_html_and_json(step):
     assert r["html"] and r["html_size"] > 1000
     assert r["json"] and "fixels" in r["json_keys"]
     assert r["pending"] == 0
+    # The rendered pictures plus FreeCAD's own 3-D view of the fixture.
+    assert r["has_3d_view"] and r["images"] >= 2
 
 
 def test_preferences_page_saves_values(step):

@@ -6,8 +6,24 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..core.geometry import hull_points_along
 from ..core.model import Contact
 from ..core.tolerance import Tolerances
+
+
+def _is_plane(face) -> bool:
+    return type(face.Surface).__name__ == "Plane"
+
+
+def _mid_params(face) -> tuple[float, float]:
+    u0, u1, v0, v1 = face.ParameterRange
+    return 0.5 * (u0 + u1), 0.5 * (v0 + v1)
+
+
+def _vector(p):
+    import FreeCAD
+
+    return FreeCAD.Vector(float(p[0]), float(p[1]), float(p[2]))
 
 
 class SolidOracle:
@@ -45,7 +61,7 @@ class SolidOracle:
             return []
         if dist > tol.gap:
             return []
-        out: list[Contact] = []
+        out = self._curved_on_planes(i, j, tol)
         for (pa, pb), sup in zip(pairs, info):
             pa = np.array([pa.x, pa.y, pa.z])
             pb = np.array([pb.x, pb.y, pb.z])
@@ -59,6 +75,53 @@ class SolidOracle:
                     d = np.array(a.CenterOfMass) - np.array(b.CenterOfMass)
                 n = d / max(np.linalg.norm(d), 1e-300)
             out.append(Contact(i, j, 0.5 * (pa + pb), n, "curved"))
+        return out
+
+    def _curved_on_planes(self, i: int, j: int, tol: Tolerances) -> list[Contact]:
+        """Curved faces of one solid resting on planar faces of the other.
+
+        The closest points alone would give a single point where a torus or
+        a free-form surface touches a plane along a curve; instead the
+        curved face is tessellated finely and every vertex within the gap
+        (plus the chord error) of the plane, and over the planar face,
+        becomes a contact point with the plane's normal.
+        """
+        out: list[Contact] = []
+        for a, b, into_a in ((i, j, True), (j, i, False)):
+            sa, sb = self.solids[a], self.solids[b]
+            size = max(sa.BoundBox.DiagonalLength, 1e-9)
+            chord = max(tol.gap, 2e-4 * size)
+            planes = [f for f in sb.Faces if _is_plane(f)]
+            for cf in sa.Faces:
+                if _is_plane(cf):
+                    continue
+                for pf in planes:
+                    try:
+                        if cf.distToShape(pf)[0] > tol.gap:
+                            continue
+                        verts, _ = cf.tessellate(chord)
+                        n = pf.normalAt(*_mid_params(pf))
+                    except Exception:  # noqa: BLE001 - OCC errors on odd faces
+                        continue
+                    normal = np.array([n.x, n.y, n.z])
+                    normal /= max(np.linalg.norm(normal), 1e-300)
+                    origin = np.array(pf.Vertexes[0].Point)
+                    pts = np.array([[v.x, v.y, v.z] for v in verts]).reshape(-1, 3)
+                    d = (pts - origin) @ normal
+                    near = pts[np.abs(d) <= tol.gap + chord]
+                    keep = []
+                    for p in near:
+                        foot = p - normal * ((p - origin) @ normal)
+                        if pf.isInside(_vector(foot), tol.gap, True):
+                            keep.append(foot)
+                    if not keep:
+                        continue
+                    pts = hull_points_along(np.array(keep), normal)
+                    # The plane's outward normal points into the curved solid.
+                    if into_a:
+                        out.append(Contact(a, b, pts, normal, "curved"))
+                    else:
+                        out.append(Contact(b, a, pts, -normal, "curved"))
         return out
 
     @staticmethod

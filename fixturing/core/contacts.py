@@ -394,7 +394,13 @@ def _curved(pa, pb, ga, gb, tol, cos_tol, sin_tol, col) -> bool:
             if not len(cf.points):
                 continue
             lo, hi = cf.points.min(0), cf.points.max(0)
-            if np.any(lo > other.bbox[3:] + tol.gap + cf.radius) or np.any(hi < other.bbox[:3] - tol.gap - cf.radius):
+            # Samples stop short of the face's boundary: widen by the radius,
+            # or for surfaces without one by a tenth of the samples' extent.
+            reach = tol.gap + (cf.radius or 0.1 * float(np.linalg.norm(hi - lo)))
+            if np.any(lo > other.bbox[3:] + reach) or np.any(hi < other.bbox[:3] - reach):
+                continue
+            if cf.kind not in ("cylinder", "sphere"):
+                needs = True  # no analytic case: the CAD kernel measures the distance
                 continue
             for k, pf in enumerate(other.planar_faces):
                 r = _curved_on_plane(cf, pf, g_other, k, tol, sin_tol)

@@ -574,3 +574,35 @@ def test_unreadable_file(make, tmp_path, no_new_documents):
         fx.analyze_path(str(path))
     assert path.name in str(err.value)
     assert (path.read_bytes() if path.exists() else None) == content
+
+
+def test_torus_on_floor_rests_on_its_whole_bottom_circle():
+    """A torus touches a plane along a circle: the contact hull is that circle."""
+    import FreeCAD as App
+
+    import fixturing.api as fx
+
+    doc = App.newDocument("TorusOnFloor")
+    try:
+        floor = doc.addObject("Part::Box", "Floor")
+        floor.Length = floor.Width = 200
+        floor.Height = 10
+        floor.Placement.Base = App.Vector(-100, -100, -10)
+        floor.addProperty("App::PropertyBool", "Fixed")
+        floor.Fixed = True
+        torus = doc.addObject("Part::Torus", "Torus")
+        torus.Radius1, torus.Radius2 = 20, 5
+        torus.Placement.Base = App.Vector(0, 0, 5)
+        doc.recompute()
+        res = fx.analyze_path(doc).analysis
+        assert res.verdict == "neutral"  # slides and spins, but stands
+        pts = np.vstack([c.points for c in res.contacts])
+        radii = np.hypot(pts[:, 0], pts[:, 1])
+        assert np.all(np.abs(pts[:, 2]) < 1e-6)
+        assert radii.max() == pytest.approx(20.0, abs=0.5)  # the outer support circle
+        angles = np.arctan2(pts[:, 1], pts[:, 0])
+        assert np.ptp(angles) > 5.5  # all the way round
+        total = sum(f.sum() for f in res.contact_forces())
+        assert total == pytest.approx(res.assembly.parts[1].mass * 9.80665, rel=1e-6)
+    finally:
+        App.closeDocument(doc.Name)

@@ -28,17 +28,8 @@ def _ordered(options: dict, keys) -> dict:
 def analyze(doc, options: dict | None = None):
     """Analyse ``doc`` with a progress dialog; returns (group, run) or None."""
     options = _ordered(dict(options or {}), ANALYZE_KEYS)
-    clean = actions._clean(options)
-    try:
-        run = runner.run_in_background(lambda: api.analyze_path(doc, **clean),
-                                       label=f"Analysing the stability of '{doc.Label}'...")
-    except runner.Cancelled:
-        runner.status("analysis cancelled; the document was not changed")
-        return None
-    except Exception as exc:  # noqa: BLE001 - shown in words
-        runner.show_error(exc, action="analyse the stability", doc=doc)
-        return None
-    return _record(doc, "analyze", options, run, "record the analysis")
+    return _solve(doc, "analyze", options, api.analyze_path,
+                  f"Analysing the stability of '{doc.Label}'...", "analysis", "analyse the stability")
 
 
 def fixture(doc, options: dict | None = None):
@@ -46,17 +37,22 @@ def fixture(doc, options: dict | None = None):
     options = _ordered(dict(options or {}), FIXTURE_KEYS)
     if options.get("forbid") is None:
         options["forbid"] = actions.forbidden_faces(doc)
+    return _solve(doc, "fixture", options, api.fixture_path,
+                  f"Synthesising a fixture for '{doc.Label}'...", "synthesis", "synthesise a fixture")
+
+
+def _solve(doc, kind: str, options: dict, function, label: str, noun: str, verb: str):
+    """Run ``function`` in the background; record its result in one transaction."""
     clean = actions._clean(options)
     try:
-        run = runner.run_in_background(lambda: api.fixture_path(doc, **clean),
-                                       label=f"Synthesising a fixture for '{doc.Label}'...")
+        run = runner.run_in_background(lambda: function(doc, **clean), label=label)
     except runner.Cancelled:
-        runner.status("synthesis cancelled; the document was not changed")
+        runner.status(f"{noun} cancelled; the document was not changed")
         return None
     except Exception as exc:  # noqa: BLE001 - shown in words
-        runner.show_error(exc, action="synthesise a fixture", doc=doc)
+        runner.show_error(exc, action=verb, doc=doc)
         return None
-    return _record(doc, "fixture", options, run, "record the fixture")
+    return _record(doc, kind, options, run, "record the fixture" if kind == "fixture" else "record the analysis")
 
 
 def _record(doc, kind: str, options: dict, run, action: str):

@@ -43,6 +43,20 @@ class _Geom:
     rings: list[list[np.ndarray]]  # per planar face: outer + holes, global 3-D
     fbox: np.ndarray  # per planar face bbox (f, 6)
     polys: list[Polygon | None] = field(default_factory=list)
+    vertex_faces: list[set] | None = None  # planar faces whose rings hold each vertex
+
+    def faces_of_vertices(self, part: Part) -> list[set]:
+        """For each vertex of ``part``, the planar faces whose outer ring passes through it."""
+        if self.vertex_faces is None:
+            V = part.vertices
+            eps = 1e-9 * max(part.size, 1e-12)
+            out: list[set] = [set() for _ in range(len(V))]
+            for k, rings in enumerate(self.rings):
+                d = np.linalg.norm(V[:, None, :] - rings[0][None, :, :], axis=2)
+                for vi in np.nonzero(d.min(axis=1) <= eps)[0]:
+                    out[vi].add(k)
+            self.vertex_faces = out
+        return self.vertex_faces
 
 
 def _geom(part: Part) -> _Geom:
@@ -218,9 +232,14 @@ def contacts_between(
     cos_tol = float(np.cos(np.radians(tol.angle_deg)))
     sin_tol = float(np.sin(np.radians(tol.angle_deg)))
     col = _PairCollector(cos_tol)
-    _planar_planar(pa, pb, ga, gb, tol, cos_tol, col)
-    _vertex_on_face(pb, pa, ga, tol, sin_tol, col, flip=False)
-    _vertex_on_face(pa, pb, gb, tol, sin_tol, col, flip=True)
+    done = _planar_planar(pa, pb, ga, gb, tol, cos_tol, col)
+    on_a: dict[int, set] = {}
+    on_b: dict[int, set] = {}
+    for ka, kb in done:
+        on_a.setdefault(ka, set()).add(kb)
+        on_b.setdefault(kb, set()).add(ka)
+    _vertex_on_face(pb, pa, ga, tol, sin_tol, col, flip=False, gv=gb, covered=on_a)
+    _vertex_on_face(pa, pb, gb, tol, sin_tol, col, flip=True, gv=ga, covered=on_b)
     _edge_edge(pa, pb, tol, sin_tol, col)
     needs = _curved(pa, pb, ga, gb, tol, cos_tol, sin_tol, col)
     return col.contacts(a, b, tol.gap * 0.5), needs
@@ -233,15 +252,18 @@ def _box_overlap(b1: np.ndarray, b2: np.ndarray, gap: float) -> np.ndarray:
     return np.all((lo1 <= hi2) & (hi1 >= lo2), axis=2)
 
 
-def _planar_planar(pa, pb, ga, gb, tol, cos_tol, col) -> None:
+def _planar_planar(pa, pb, ga, gb, tol, cos_tol, col) -> set:
+    """Coplanar opposite faces: their polygon overlap.  Returns the face pairs examined."""
+    done: set = set()
     if not len(ga.normals) or not len(gb.normals):
-        return
+        return done
     dots = ga.normals @ gb.normals.T
     # Distance of b's plane origin from a's plane, along a's normal.
     ob = np.array([f.origin for f in pb.planar_faces])
     dist = np.abs(ob @ ga.normals.T - ga.offsets[None, :]).T  # (fa, fb)
     cand = (dots <= -cos_tol) & (dist <= tol.gap) & _box_overlap(ga.fbox, gb.fbox, tol.gap)
     for ka, kb in zip(*np.nonzero(cand)):
+        done.add((int(ka), int(kb)))
         fa: PlanarFace = pa.planar_faces[ka]
         fb: PlanarFace = pb.planar_faces[kb]
         poly_a = _own_polygon(fa, ga, ka)
@@ -259,6 +281,7 @@ def _planar_planar(pa, pb, ga, gb, tol, cos_tol, col) -> None:
         if len(st) == 0:
             continue
         col.add(-fa.normal, fa.to_global(st), kind, fa.name, fb.name)
+    return done
 
 
 def _coords(geom) -> np.ndarray:
@@ -274,11 +297,15 @@ def _coords(geom) -> np.ndarray:
     return np.asarray(geom.coords)[:, :2]
 
 
-def _vertex_on_face(pv: Part, pf: Part, gf: _Geom, tol, sin_tol, col, *, flip: bool) -> None:
+def _vertex_on_face(pv: Part, pf: Part, gf: _Geom, tol, sin_tol, col, *, flip: bool,
+                    gv: _Geom | None = None, covered: dict | None = None) -> None:
     """Vertices of ``pv`` resting on planar faces of ``pf``.
 
     ``flip`` is False when ``pf`` is part "a" (the normal into a is then the
-    face's inward normal) and True when ``pv`` is part "a".
+    face's inward normal) and True when ``pv`` is part "a".  ``covered``
+    maps a face of ``pf`` to the faces of ``pv`` already intersected with it
+    as coplanar polygons: a vertex on such a face's ring is part of that
+    overlap (or outside it), so it is not tested again.
     """
     if not len(gf.normals) or not len(pv.vertices):
         return
@@ -289,7 +316,10 @@ def _vertex_on_face(pv: Part, pf: Part, gf: _Geom, tol, sin_tol, col, *, flip: b
         return
     d = pv.vertices[idx] @ gf.normals.T - gf.offsets[None, :]
     hits = np.nonzero((d >= -tol.penetration) & (d <= tol.gap))
+    vfaces = gv.faces_of_vertices(pv) if (covered and gv is not None) else None
     for vi, fk in zip(idx[hits[0]], hits[1]):
+        if vfaces is not None and vfaces[vi] & covered.get(int(fk), set()):
+            continue
         face = pf.planar_faces[fk]
         n = face.normal
         if vi < len(pv.vertex_edges):
@@ -335,6 +365,17 @@ def _edge_edge(pa: Part, pb: Part, tol, sin_tol, col) -> None:
         return
     ia, ib = np.meshgrid(ka, kb, indexing="ij")
     ia, ib = ia.ravel(), ib.ravel()
+    if col.hits:
+        # Two edges lying in the plane of a contact found already cross
+        # inside that patch: nothing new.
+        N = np.array([h.normal for h in col.hits])
+        off = np.array([float(h.normal @ h.points[0]) for h in col.hits])
+        in_a = np.all(np.abs(np.stack([A0 @ N.T, A1 @ N.T]) - off) <= tol.gap, axis=0)  # (ea, h)
+        in_b = np.all(np.abs(np.stack([B0 @ N.T, B1 @ N.T]) - off) <= tol.gap, axis=0)
+        keep = ~np.any(in_a[ia] & in_b[ib], axis=1)
+        ia, ib = ia[keep], ib[keep]
+        if not len(ia):
+            return
     a0, a1, b0, b1 = A0[ia], A1[ia], B0[ib], B1[ib]
     da, db = a1 - a0, b1 - b0
     cr = np.cross(da, db)

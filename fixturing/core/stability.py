@@ -325,9 +325,9 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
     out: list[FreeMotion] = []
     W = wm.W.tocsr()
     for p, r0 in wm.row_of_part.items():
-        block = W[r0:r0 + 6].T.tocsr()  # (points, 6): rows are constraints on q_p
-        nz = np.diff(block.indptr) > 0
-        M = block[nz].toarray()
+        lo, hi = W.indptr[r0], W.indptr[r0 + 6]
+        cols = np.unique(W.indices[lo:hi])  # the contact points acting on part p
+        M = W[r0:r0 + 6][:, cols].toarray().T  # (points, 6): constraints on q_p
         g = wm.g[r0:r0 + 6]
         rows = np.vstack([M, g[None, :]]) if len(M) else g[None, :]
         if p in wm.spin_axes:

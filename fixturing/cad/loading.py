@@ -31,6 +31,66 @@ def read_document_with_records(
     return reader._build(records, fixed, masses, gravity, deflection), records
 
 
+STEP_EXTENSIONS = (".step", ".stp")
+_IMPORT_PARAMS = "User parameter:BaseApp/Preferences/Mod/Import"
+
+
+def _read_step_products(path, fixed_names, density, gravity, deflection):
+    """STEP through FreeCAD's importer, which keeps the product names.
+
+    Parts are still called ``Solid1`` .. ``SolidN`` in file order; their
+    labels are the products' names, so ``fixed_names`` may use either.  The
+    importer crashes headless when it builds link groups, so that preference
+    is switched off for the import and restored after it.  Returns None when
+    the importer is unavailable or fails (the caller then reads the shapes
+    alone, with labels ``SolidK``).
+    """
+    try:
+        import Import
+    except ImportError:
+        return None
+    params = FreeCAD.ParamGet(_IMPORT_PARAMS)
+    saved = params.GetBool("UseLinkGroup", True)
+    before = dict(FreeCAD.listDocuments())
+    doc = FreeCAD.newDocument("FixturingStepImport", hidden=True) if _has_hidden_docs() \
+        else FreeCAD.newDocument("FixturingStepImport")
+    try:
+        params.SetBool("UseLinkGroup", False)
+        Import.insert(path, doc.Name)
+        doc.recompute()
+        asm, records = read_document_with_records(doc, density=density, gravity=gravity,
+                                                  deflection=deflection)
+    except InputError:
+        raise
+    except Exception:  # noqa: BLE001 - fall back to reading the shapes
+        return None
+    finally:
+        params.SetBool("UseLinkGroup", saved)
+        reader._close_new(before)
+    wanted = [str(n) for n in (fixed_names or ())]
+    for k, (part, rec) in enumerate(zip(asm.parts, records), start=1):
+        part.name = rec.name = f"Solid{k}"
+        part.object_name = part.name
+        rec.obj = None
+    known = {p.name for p in asm.parts} | {p.label for p in asm.parts}
+    unknown = [n for n in wanted if n not in known]
+    if unknown:
+        labels = ", ".join(f"{p.name} ({p.label})" for p in asm.parts[:20])
+        raise InputError(f"unknown part name(s) for fixed: {', '.join(unknown)}; available: {labels}")
+    for part in asm.parts:
+        part.fixed = part.fixed or part.name in wanted or part.label in wanted
+    return asm, records
+
+
+def _has_hidden_docs() -> bool:
+    try:
+        import inspect
+
+        return "hidden" in str(inspect.signature(FreeCAD.newDocument))
+    except (TypeError, ValueError):
+        return False
+
+
 def read_path_with_records(
     path: str, *, fixed_names: Sequence[str] = (), density: float = reader.DEFAULT_DENSITY,
     gravity: Sequence[float] = (0.0, 0.0, -9.80665), deflection: float | None = None,
@@ -45,6 +105,10 @@ def read_path_with_records(
         raise InputError(f"file not found: {path}")
     ext = os.path.splitext(path)[1].lower()
     if ext in reader.SHAPE_EXTENSIONS:
+        if ext in STEP_EXTENSIONS:
+            named = _read_step_products(path, fixed_names, density, gravity, deflection)
+            if named is not None:
+                return named[0], named[1], None
         asm = reader._read_shape_file(path, fixed_names, density, gravity, deflection)
         import Part
 

@@ -606,3 +606,34 @@ def test_torus_on_floor_rests_on_its_whole_bottom_circle():
         assert total == pytest.approx(res.assembly.parts[1].mass * 9.80665, rel=1e-6)
     finally:
         App.closeDocument(doc.Name)
+
+
+def test_step_keeps_product_names_as_labels(tmp_path):
+    """STEP parts are Solid1..N; their labels are the products' names, usable for --fixed."""
+    import FreeCAD as App
+    import Import
+
+    import fixturing.api as fx
+
+    doc = App.newDocument("StepNames")
+    try:
+        table = doc.addObject("Part::Box", "Table")
+        table.Length = table.Width = 100
+        table.Placement.Base = App.Vector(-50, -50, -10)
+        cube = doc.addObject("Part::Box", "Cube")
+        cube.Label = "My cube"
+        doc.recompute()
+        step = tmp_path / "two.step"
+        Import.export([table, cube], str(step))
+    finally:
+        App.closeDocument(doc.Name)
+    before = set(App.listDocuments())
+    res = fx.analyze_path(step, fixed=["Table"]).analysis
+    assert set(App.listDocuments()) == before  # the import document is closed again
+    parts = {p.label: p for p in res.assembly.parts}
+    assert set(parts) == {"Table", "My cube"}
+    assert parts["Table"].fixed and not parts["My cube"].fixed
+    assert sorted(p.name for p in res.assembly.parts) == ["Solid1", "Solid2"]
+    assert res.verdict == "neutral"
+    with pytest.raises(InputError, match="Nope"):
+        fx.analyze_path(step, fixed=["Nope"])

@@ -152,3 +152,43 @@ def in_cone_2(vec: np.ndarray, generators: np.ndarray, tol: float = 1e-6) -> boo
     coef, *_ = np.linalg.lstsq(g[:2].T, vec, rcond=None)
     resid = np.linalg.norm(g[:2].T @ coef - vec)
     return bool(np.all(coef >= -tol) and resid <= 1e-3 * np.linalg.norm(vec))
+
+
+def point_in_polyhedron(point: np.ndarray, faces, tol: float) -> bool | None:
+    """Whether a point lies strictly inside a closed polyhedral part.
+
+    Ray casting with parity over the part's planar faces (each given as
+    :class:`~fixturing.core.model.PlanarFace`); points within ``tol`` of a
+    face count as outside (touching is allowed).
+
+    Parameters
+    ----------
+    point : (3,) array
+    faces : sequence of PlanarFace
+    tol : float
+
+    Returns
+    -------
+    bool
+    """
+    from shapely.geometry import Point as _Point
+    from shapely.geometry import Polygon as _Polygon
+
+    p = np.asarray(point, dtype=float)
+    direction = unit(np.array([0.5773, 0.5774, 0.5775]))  # generic, avoids edges
+    crossings = 0
+    for f in faces:
+        poly = _Polygon(f.outer, f.holes)
+        st = f.to_plane(p[None])[0]
+        if abs((p - f.origin) @ f.normal) <= tol and poly.distance(_Point(st)) <= tol:
+            return False  # on the surface
+        denom = float(direction @ f.normal)
+        if abs(denom) < 1e-12:
+            continue
+        t = float((f.origin - p) @ f.normal) / denom
+        if t <= 0:
+            continue
+        hit = f.to_plane((p + t * direction)[None])[0]
+        if poly.covers(_Point(hit)):
+            crossings += 1
+    return crossings % 2 == 1

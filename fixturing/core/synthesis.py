@@ -26,6 +26,7 @@ import scipy.sparse as sp
 
 from . import lp
 from .errors import InputError
+from .geometry import point_in_polyhedron
 from .model import Assembly, Contact
 from .regions import CandidateSet, Region
 from .stability import NEUTRAL, OWN_AXIS, STABLE, StabilityResult, analyze
@@ -645,8 +646,18 @@ def verify(
                 msgs.append(f"load case {name} is not held")
     on_face = True
     in_region = True
+    outside = True
     for f in fixels:
         part = assembly.parts[f.part]
+        for j, other in enumerate(assembly.parts):
+            box = other.bbox
+            if j == f.part or other.curved_faces or not other.planar_faces:
+                continue  # curved parts: the approach check covers them
+            if np.any(f.point < box[:3] + tol.gap) or np.any(f.point > box[3:] - tol.gap):
+                continue
+            if point_in_polyhedron(f.point, other.planar_faces, tol.gap):
+                outside = False
+                msgs.append(f"fixel on {part.display}.{f.face} lies inside {other.display}")
         face = part.face_by_name(f.face)
         if face is None:
             on_face = False
@@ -667,7 +678,7 @@ def verify(
             if dmin > tol.gap:
                 on_face = False
                 msgs.append(f"fixel on {part.display}.{f.face} is not on a face sample")
-    ok = ok_verdict and on_face and in_region and held == total and not (
+    ok = ok_verdict and on_face and in_region and outside and held == total and not (
         st.forces is not None and residual > tol.lp_feasibility)
     return Verification(ok, verdict, free, residual, held, total, on_face, in_region, msgs)
 

@@ -288,3 +288,18 @@ def test_bad_input():
         _setup([floor, box], forbid=["Nope.Face1"])
     with pytest.raises(InputError, match="unknown approach"):
         _setup([floor, box], approach=["sideways"])
+
+
+def test_verification_rejects_a_fixel_inside_another_part():
+    from fixturing.core.synthesis import Fixel, verify
+
+    floor = box_part("Floor", (200, 200, 10), (-100, -100, -10), fixed=True)
+    box = box_part("Box", (10, 10, 10), (0, 0, 0))
+    # A fixed block that the box's +X face pokes 1 mm into (not checked here).
+    block = box_part("Block", (10, 10, 10), (9, 0, 0), fixed=True)
+    asm, tol, contacts, cand = _setup([floor, box, block])
+    face = box.face_by_name("Face5")  # x = 10
+    fx = Fixel(1, "Face5", np.array([10.0, 5.0, 5.0]), -face.normal, 0.0, -1)
+    ver = verify(asm, contacts, [fx], cand, tol)
+    assert not ver.ok
+    assert any("lies inside Block" in m for m in ver.messages)

@@ -211,6 +211,17 @@ def result_dict(run: Run) -> dict:
     return fixture_dict(run.analysis, run.synthesis, run.settings)
 
 
+def _refuse_overwriting_input(run: Run, *paths) -> None:
+    """Outputs must never replace the input document or file."""
+    inputs = [run.source_path, getattr(run.doc, "FileName", "") if run.doc is not None else ""]
+    inputs = {os.path.realpath(p) for p in inputs if p}
+    for p in paths:
+        if p and os.path.realpath(os.fspath(p)) in inputs:
+            raise InputError(f"refusing to write {os.fspath(p)}: it is the input; choose another name")
+        if p and os.path.isdir(os.fspath(p)):
+            raise InputError(f"{os.fspath(p)} is a folder; give a file name")
+
+
 def write_outputs(run: Run, *, json_path=None, report=None, csv_path=None, save=None,
                   extra_pictures=None) -> list[Path]:
     """Write the requested JSON, HTML, CSV and FCStd outputs of a run.
@@ -222,6 +233,7 @@ def write_outputs(run: Run, *, json_path=None, report=None, csv_path=None, save=
     list of Path
         The files written.
     """
+    _refuse_overwriting_input(run, json_path, report, csv_path, save)
     written: list[Path] = []
     if json_path:
         written.append(write_json(result_dict(run), json_path))

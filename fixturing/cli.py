@@ -74,6 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        _check_outputs(args)
         from . import api
 
         if args.command == "analyze":
@@ -91,6 +92,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: unexpected {type(exc).__name__}: {exc} (run with --debug for details)",
               file=sys.stderr)
         return EXIT_ERROR
+
+
+def _check_outputs(args) -> None:
+    """Refuse, before any work, outputs that would overwrite the input."""
+    import os
+
+    source = os.path.realpath(args.input)
+    for flag in ("json", "report", "csv", "save"):
+        value = getattr(args, flag, None)
+        if value is not None and os.path.realpath(value) == source:
+            raise InputError(f"--{flag} {value} is the input file; choose another name")
 
 
 def _options(args) -> dict:
@@ -129,7 +141,9 @@ def _fixture(api, args) -> int:
             part = res.assembly.parts[f.part]
             print(f"  fixel {k}: {part.label}.{f.face} at ({f.point[0]:.2f}, {f.point[1]:.2f}, "
                   f"{f.point[2]:.2f}) mm, {f.force:.4g} N")
-        if syn.verification is not None:
+        if syn.rejected:
+            print(f"  {len(syn.rejected)} candidate fixel(s) rejected (listed in the JSON as rejected_fixels)")
+        if syn.verification is not None and syn.ok:
             print(f"  after: {syn.verification.verdict}")
     api.write_outputs(run, json_path=args.json, report=args.report, csv_path=args.csv, save=args.save)
     if syn is not None and not syn.ok:

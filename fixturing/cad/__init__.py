@@ -104,10 +104,14 @@ def import_freecad() -> ModuleType:
     """
     try:
         import FreeCAD  # type: ignore[import-not-found]
-
-        return FreeCAD
     except ImportError:
         pass
+    else:
+        # Also when FreeCAD came in through a .pth file or PYTHONPATH: its
+        # Python workbenches (PartDesign ...) are needed to load documents.
+        if not getattr(FreeCAD, "GuiUp", False):
+            _add_module_dirs(FreeCAD)
+        return FreeCAD
     tried = []
     for directory in _candidate_dirs():
         tried.append(directory)

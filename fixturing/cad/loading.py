@@ -101,6 +101,8 @@ def read_path_with_records(
     here stays open (hidden); close it with :func:`close_document`.
     """
     path = os.fspath(path)
+    if os.path.isdir(path):
+        raise InputError(f"{path} is a folder, not a .FCStd or STEP file")
     if not os.path.isfile(path):
         raise InputError(f"file not found: {path}")
     ext = os.path.splitext(path)[1].lower()

@@ -414,10 +414,29 @@ def _convex(face: CurvedFace) -> bool:
 
 
 def _covers_direction(face: CurvedFace, direction: np.ndarray) -> bool:
-    """True if some sample normal of the face is close to ``direction``."""
+    """True if the face's normals reach ``direction``.
+
+    Samples sit inside the face's parameter cells, so a direction counts as
+    covered when it lies within one and a half sample spacings of a sample
+    normal (the spacing is the largest angle from a sample to its nearest
+    neighbour with a different normal).
+    """
     if not len(face.normals):
         return False
-    return bool(np.max(face.normals @ direction) >= 0.92)
+    cache = getattr(face, "_cover_cos", None)
+    if cache is None:
+        N = face.normals
+        if len(N) > 1:
+            G = np.clip(N @ N.T, -1.0, 1.0)
+            G[G > 1.0 - 1e-9] = -1.0  # itself, and samples along a cylinder's axis
+            nearest = G.max(axis=1)
+            spacing = float(np.arccos(nearest[nearest > -1.0]).max()) if np.any(nearest > -1.0) \
+                else np.radians(20.0)
+        else:
+            spacing = np.radians(20.0)
+        cache = float(np.cos(min(1.5 * spacing, np.radians(60.0))))
+        object.__setattr__(face, "_cover_cos", cache)
+    return bool(np.max(face.normals @ direction) >= cache)
 
 
 def _axial_range(face: CurvedFace) -> tuple[float, float]:

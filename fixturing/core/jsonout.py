@@ -137,6 +137,11 @@ def fixture_dict(before: AnalysisResult, syn, settings: dict | None = None) -> d
              "region": f.region, "st_mm": _r(f.st)}
             for f in syn.fixels
         ],
+        "rejected_fixels": [
+            {"part": parts[f.part].name, "face": f.face, "point_mm": _r(f.point),
+             "normal": _r(f.normal), "force_N": _r(f.force, 9)}
+            for f in syn.rejected
+        ],
         "total_fixel_force_N": _r(syn.total_force, 9),
         "unheld_parts": [parts[p].name for p in syn.unheld_parts],
         "verification": None if ver is None else {

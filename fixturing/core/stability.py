@@ -214,14 +214,15 @@ def _spin_rows(wm: WrenchModel, n_cols: int, split: bool) -> tuple[sp.csr_matrix
     rows, cols, vals = [], [], []
     r = 0
     nq = len(wm.g)
-    for p, axis in wm.spin_axes.items():
+    for p, axes in wm.spin_axes.items():
         r0 = wm.row_of_part[p] + 3
-        for sign in (1.0, -1.0):
-            for k in range(3):
-                rows.append(r); cols.append(r0 + k); vals.append(sign * axis[k])
-                if split:
-                    rows.append(r); cols.append(nq + r0 + k); vals.append(-sign * axis[k])
-            r += 1
+        for axis in axes:
+            for sign in (1.0, -1.0):
+                for k in range(3):
+                    rows.append(r); cols.append(r0 + k); vals.append(sign * axis[k])
+                    if split:
+                        rows.append(r); cols.append(nq + r0 + k); vals.append(-sign * axis[k])
+                r += 1
     return sp.csr_matrix((vals, (rows, cols)), shape=(r, n_cols)), np.zeros(r)
 
 
@@ -331,13 +332,16 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
         g = wm.g[r0:r0 + 6]
         rows = np.vstack([M, g[None, :]]) if len(M) else g[None, :]
         if p in wm.spin_axes:
-            rows = np.vstack([rows, np.r_[np.zeros(3), wm.spin_axes[p]][None, :]])
+            axes = wm.spin_axes[p]
+            rows = np.vstack([rows, np.hstack([np.zeros((len(axes), 3)), axes])])
         _, s, vt = np.linalg.svd(rows, full_matrices=True)
         rank = int(np.sum(s > 1e-9 * max(s.max(), 1.0)))
         basis = vt[rank:]
         out.extend(_words_for_basis(p, basis, wm))
-        if p in wm.spin_axes:
-            axis = _snap(wm.spin_axes[p])
+        if p in wm.spin_axes and len(wm.spin_axes[p]) == 3:
+            out.append(FreeMotion(p, OWN_AXIS, np.zeros(3), "turn about its centre (a ball)"))
+        elif p in wm.spin_axes:
+            axis = _snap(wm.spin_axes[p][0])
             down = g[:3] / max(np.linalg.norm(g[:3]), 1e-300)
             verb = "spin" if abs(axis @ down) > 1 - 1e-6 else "roll"
             out.append(FreeMotion(p, OWN_AXIS, axis, f"{verb} about {_axis_word(axis)} (its own axis)"))

@@ -19,6 +19,27 @@ def _ring_is_circle(points: np.ndarray, centre: np.ndarray, axis: np.ndarray, re
     return bool(len(r) >= 6 and r.max() - r.min() <= rel * max(r.max(), 1e-12))
 
 
+def symmetry_axes(part: Part, rel: float = 1e-3) -> np.ndarray | None:
+    """Orthonormal axes through the centre of mass that the part is symmetric about.
+
+    A ball (only spherical faces centred on the centre of mass) gives all
+    three axes, a body of revolution its one axis (see
+    :func:`symmetry_axis`), anything else None.
+
+    Returns
+    -------
+    (k, 3) array or None
+    """
+    if part.curved_faces and not part.planar_faces and all(
+        cf.kind == "sphere" and cf.center is not None
+        and np.linalg.norm(cf.center - part.com) <= rel * max(part.size, 1e-12)
+        for cf in part.curved_faces
+    ):
+        return np.eye(3)
+    axis = symmetry_axis(part, rel)
+    return None if axis is None else axis[None, :]
+
+
 def symmetry_axis(part: Part, rel: float = 1e-3) -> np.ndarray | None:
     """Unit axis through the centre of mass about which the part is symmetric.
 

@@ -112,6 +112,10 @@ class SynthesisResult:
     mip_gap : float
     message : str
     seconds : float
+    rejected : list of Fixel
+        When no fixture was found or it failed verification: the candidate
+        fixels that were rejected (for diagnosis only; never shown as a
+        fixture).  ``fixels`` is then empty.
     """
 
     ok: bool
@@ -128,6 +132,7 @@ class SynthesisResult:
     seconds: float = 0.0
     n_regions: int = 0
     n_samples: int = 0
+    rejected: list[Fixel] = field(default_factory=list)
 
 
 @dataclass
@@ -191,10 +196,12 @@ def load_cases(assembly: Assembly, wm_g: np.ndarray, row_of: dict, settings: Syn
                 else:
                     mag = 1.0
                 d[r0 + k] = sign * mag
-            for p, axis in (spin_axes or {}).items():
-                # A body of revolution needs no (and gets no) hold about its axis.
+            for p, axes in (spin_axes or {}).items():
+                # A body of revolution (or a ball) needs no, and gets no, hold
+                # about its symmetry axes.
                 r0 = row_of[p] + 3
-                d[r0:r0 + 3] -= (d[r0:r0 + 3] @ axis) * axis
+                for axis in axes:
+                    d[r0:r0 + 3] -= (d[r0:r0 + 3] @ axis) * axis
             if not np.any(np.abs(d) > 1e-12):
                 continue
             name = ("F" if k < 3 else "M") + "XYZ"[k % 3] + ("+" if sign > 0 else "-")
@@ -439,9 +446,10 @@ def synthesize(
                    f"{names} cannot be held")
             if res.status != lp.INFEASIBLE:
                 msg = f"the fixel LP ended with status {res.status} ({res.detail}) in load case {name}"
-            return SynthesisResult(False, settings.mode, settings.fewest, kept, 0.0, None, unheld,
+            return SynthesisResult(False, settings.mode, settings.fewest, [], 0.0, None, unheld,
                                    solves, message=msg, seconds=time.perf_counter() - t_start,
-                                   n_regions=len(candidates.regions), n_samples=len(candidates.samples))
+                                   n_regions=len(candidates.regions), n_samples=len(candidates.samples),
+                                   rejected=kept)
         mip_gap = max(mip_gap, res.mip_gap)
         if vertex:
             new = _extract_vertex(prob, res.x, owner, 1e-7)
@@ -468,14 +476,17 @@ def synthesize(
     kept = _gravity_forces(assembly, contacts, kept, wm0.g, backend, solves)
     ver = verify(assembly, contacts, kept, candidates, tol, cases, backend)
     total = float(sum(f.force for f in kept))
-    if ver.ok:
+    if ver.ok and not kept:
+        msg = "no fixels needed: the assembly holds every load case as it is"
+    elif ver.ok:
         msg = "fixture verified" + (" (" + "; ".join(ver.messages) + ")" if ver.messages else "")
     else:
         msg = "fixture failed verification: " + "; ".join(ver.messages)
-    return SynthesisResult(ver.ok, settings.mode, settings.fewest, kept, total, ver, [], solves,
-                           lp_fixel_count=lp_count, mip_gap=mip_gap, message=msg,
+    return SynthesisResult(ver.ok, settings.mode, settings.fewest, kept if ver.ok else [], total,
+                           ver, [], solves, lp_fixel_count=lp_count, mip_gap=mip_gap, message=msg,
                            seconds=time.perf_counter() - t_start,
-                           n_regions=len(candidates.regions), n_samples=len(candidates.samples))
+                           n_regions=len(candidates.regions), n_samples=len(candidates.samples),
+                           rejected=[] if ver.ok else kept)
 
 
 def _joint_points(candidates: CandidateSet, kept: list[Fixel], tol: Tolerances) -> list[Fixel]:

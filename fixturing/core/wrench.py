@@ -16,7 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .model import Assembly, Contact
-from .symmetry import symmetry_axis
+from .symmetry import symmetry_axes
 
 
 @dataclass
@@ -41,8 +41,9 @@ class WrenchModel:
     force_scale : float
         ``F`` in N.
     spin_axes : dict
-        Part index -> unit axis of rotational symmetry through its centre of
-        mass; spinning about it moves nothing and is left out of the motion
+        Part index -> (k, 3) orthonormal axes of rotational symmetry through
+        its centre of mass (one for a body of revolution, three for a ball);
+        turning about them moves nothing and is left out of the motion
         analysis.
     """
 
@@ -143,5 +144,5 @@ def build_wrench(assembly: Assembly, contacts: list[Contact]) -> WrenchModel:
         point_xyz=np.vstack(xyz) if xyz else np.zeros((0, 3)),
         length_scale=L, force_scale=F,
         spin_axes={p: ax for p in movable
-                   if (ax := symmetry_axis(assembly.parts[p])) is not None},
+                   if (ax := symmetry_axes(assembly.parts[p])) is not None},
     )

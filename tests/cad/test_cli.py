@@ -387,3 +387,52 @@ def test_fixture_report_and_csv(table_file, tmp_path):
     assert [r["face"] for r in rows] == [f["face"] for f in data["fixels"]]
     assert math.isclose(sum(float(r["force_N"]) for r in rows), data["total_fixel_force_N"],
                         rel_tol=1e-6)
+
+
+def test_outputs_never_overwrite_the_input(table_file):
+    before = sha256(table_file)
+    for flag in ("--save", "--json", "--report", "--csv"):
+        proc = cli("fixture", table_file, "--mode", "gravity", flag, table_file)
+        assert proc.returncode == 2, proc.stdout + proc.stderr
+        assert "is the input file" in proc.stderr and "Traceback" not in proc.stderr
+    assert sha256(table_file) == before
+
+
+def test_folder_as_input_is_named(tmp_path):
+    proc = cli("analyze", tmp_path)
+    assert proc.returncode == 2
+    assert "is a folder" in proc.stderr
+
+
+def _body_on_floor(doc):
+    import Part
+    import Sketcher
+
+    add_box(doc, "Floor", (200, 200, 10), (-100, -100, -10), True)
+    body = doc.addObject("PartDesign::Body", "Body")
+    sketch = body.newObject("Sketcher::SketchObject", "Sketch")
+    pts = [Vector(0, 0, 0), Vector(40, 0, 0), Vector(40, 20, 0), Vector(0, 20, 0)]
+    for a, b in zip(pts, pts[1:] + pts[:1]):
+        sketch.addGeometry(Part.LineSegment(a, b))
+    for k in range(4):
+        sketch.addConstraint(Sketcher.Constraint("Coincident", k, 2, (k + 1) % 4, 1))
+    pad = body.newObject("PartDesign::Pad", "Pad")
+    pad.Profile = sketch
+    pad.Length = 30
+    doc.recompute()
+    sketch.Visibility = False
+
+
+def test_partdesign_body_is_read_from_a_saved_file(tmp_path):
+    """A Body saved in a file must load (PartDesign) and be the one movable part."""
+    pytest.importorskip("PartDesign")
+    path = save(tmp_path / "body.FCStd", _body_on_floor)
+    out = tmp_path / "body.json"
+    proc = cli("analyze", path, "--json", out)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    data = json.loads(out.read_text())
+    movable = [p for p in data["parts"] if not p["fixed"]]
+    assert [p["name"] for p in movable] == ["Body"]
+    assert movable[0]["mass_kg"] == pytest.approx(7850 * 40 * 20 * 30 * 1e-9, rel=1e-9)
+    total = sum(sum(c["force_N"]) for c in data["contacts"])
+    assert total == pytest.approx(movable[0]["mass_kg"] * 9.80665, rel=1e-6)

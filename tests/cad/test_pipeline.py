@@ -637,3 +637,37 @@ def test_step_keeps_product_names_as_labels(tmp_path):
     assert res.verdict == "neutral"
     with pytest.raises(InputError, match="Nope"):
         fx.analyze_path(step, fixed=["Nope"])
+
+
+def test_ball_in_a_corner_pocket_touches_floor_and_both_walls():
+    """A sphere in a corner: three point contacts; pushed into the corner it stands."""
+    import FreeCAD as App
+
+    import fixturing.api as fx
+
+    doc = App.newDocument("BallCorner")
+    try:
+        cube = doc.addObject("Part::Box", "Cube")
+        cube.Length = cube.Width = cube.Height = 50
+        tool = doc.addObject("Part::Box", "PocketTool")
+        tool.Length = tool.Width = tool.Height = 25
+        tool.Placement.Base = App.Vector(25, 25, 25)
+        block = doc.addObject("Part::Cut", "Block")
+        block.Base, block.Tool = cube, tool
+        block.addProperty("App::PropertyBool", "Fixed")
+        block.Fixed = True
+        ball = doc.addObject("Part::Sphere", "Ball")
+        ball.Radius = 10
+        ball.Placement.Base = App.Vector(35, 35, 35)
+        doc.recompute()
+        res = fx.analyze_path(doc, gravity=(-3, -3, -9)).analysis
+        normals = sorted(tuple(np.round(c.normal, 6)) for c in res.contacts)
+        assert normals == [(0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)]
+        # Gravity pushes it into the corner: it stands, and only turning in
+        # place (which moves no material) is left.
+        assert res.verdict == "stable"
+        assert "ball" in res.summary() or "own axis" in res.summary()
+        fixture = fx.fixture_path(doc).synthesis  # robust: holds under small pushes
+        assert fixture.ok, fixture.message
+    finally:
+        App.closeDocument(doc.Name)

@@ -87,7 +87,7 @@ def test_gravity_mode_single_fixel_is_rejected_as_pivot(incline):
     # about it without work: verification must not call that a fixture.
     asm, tol, contacts, cand, syn = _run(incline, mode="gravity")
     assert syn.total_force == pytest.approx(asm.parts[1].mass * G * 0.5, rel=1e-6)
-    assert len(syn.fixels) == 1
+    assert len(syn.rejected) == 1 and syn.fixels == []  # never shown as a fixture
     assert not syn.ok
     assert "without work" in syn.message
 

@@ -101,8 +101,9 @@ class _Hit:
 class _PairCollector:
     """Collects contact points of one pair, grouped by normal."""
 
-    def __init__(self, cos_tol: float):
+    def __init__(self, cos_tol: float, gap: float):
         self.cos_tol = cos_tol
+        self.gap = gap
         self.hits: list[_Hit] = []
 
     def add(self, normal, points, kind: str, face_a: str = "", face_b: str = "") -> None:
@@ -111,7 +112,10 @@ class _PairCollector:
         if len(points) == 0:
             return
         for hit in self.hits:
-            if float(hit.normal @ normal) >= self.cos_tol:
+            # Same normal and same plane (a stepped support gives one patch
+            # per step, so that each step's open area stays known).
+            if (float(hit.normal @ normal) >= self.cos_tol
+                    and abs(float(normal @ (points[0] - hit.points[0]))) <= 2 * self.gap):
                 hit.points.extend(points)
                 if _KIND_RANK[kind] > _KIND_RANK[hit.kind]:
                     hit.kind = kind
@@ -231,7 +235,7 @@ def contacts_between(
     gb = gb or _geom(pb)
     cos_tol = float(np.cos(np.radians(tol.angle_deg)))
     sin_tol = float(np.sin(np.radians(tol.angle_deg)))
-    col = _PairCollector(cos_tol)
+    col = _PairCollector(cos_tol, tol.gap)
     done = _planar_planar(pa, pb, ga, gb, tol, cos_tol, col)
     on_a: dict[int, set] = {}
     on_b: dict[int, set] = {}
@@ -263,9 +267,12 @@ def _planar_planar(pa, pb, ga, gb, tol, cos_tol, col) -> set:
     dist = np.abs(ob @ ga.normals.T - ga.offsets[None, :]).T  # (fa, fb)
     cand = (dots <= -cos_tol) & (dist <= tol.gap) & _box_overlap(ga.fbox, gb.fbox, tol.gap)
     for ka, kb in zip(*np.nonzero(cand)):
-        done.add((int(ka), int(kb)))
         fa: PlanarFace = pa.planar_faces[ka]
         fb: PlanarFace = pb.planar_faces[kb]
+        ring_d = gb.rings[kb][0] @ fa.normal - ga.offsets[ka]
+        if np.any(ring_d > tol.gap) or np.any(ring_d < -tol.penetration):
+            continue  # tilted within the angle tolerance: vertex and edge contacts decide
+        done.add((int(ka), int(kb)))
         poly_a = _own_polygon(fa, ga, ka)
         poly_b = _ring_polygon(fa, gb.rings[kb])
         inter = poly_a.intersection(poly_b)
@@ -359,17 +366,18 @@ def _edge_edge(pa: Part, pb: Part, tol, sin_tol, col) -> None:
         return
     A0, A1 = _edge_arrays(pa)
     B0, B1 = _edge_arrays(pb)
+    faces_before = [h for h in col.hits if h.kind == "face"]
     ka = _edges_near(A0, A1, pb.bbox, tol.gap)
     kb = _edges_near(B0, B1, pa.bbox, tol.gap)
     if not len(ka) or not len(kb):
         return
     ia, ib = np.meshgrid(ka, kb, indexing="ij")
     ia, ib = ia.ravel(), ib.ravel()
-    if col.hits:
-        # Two edges lying in the plane of a contact found already cross
+    if faces_before:
+        # Two edges lying in the plane of a face contact found already cross
         # inside that patch: nothing new.
-        N = np.array([h.normal for h in col.hits])
-        off = np.array([float(h.normal @ h.points[0]) for h in col.hits])
+        N = np.array([h.normal for h in faces_before])
+        off = np.array([float(h.normal @ h.points[0]) for h in faces_before])
         in_a = np.all(np.abs(np.stack([A0 @ N.T, A1 @ N.T]) - off) <= tol.gap, axis=0)  # (ea, h)
         in_b = np.all(np.abs(np.stack([B0 @ N.T, B1 @ N.T]) - off) <= tol.gap, axis=0)
         keep = ~np.any(in_a[ia] & in_b[ib], axis=1)
@@ -391,8 +399,6 @@ def _edge_edge(pa: Part, pb: Part, tol, sin_tol, col) -> None:
     for k in np.nonzero((dist <= tol.gap) & inner)[0]:
         A, B = pa.edges[ia[k]], pb.edges[ib[k]]
         n = cr[k] / np.linalg.norm(cr[k])
-        if any(abs(float(h.normal @ n)) >= col.cos_tol for h in col.hits):
-            continue  # both edges lie in a face contact already found
         point = 0.5 * (A.a + (A.b - A.a) * s[k] + B.a + (B.b - B.a) * t[k])
         for sign in (1.0, -1.0):
             m = sign * n

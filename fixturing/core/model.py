@@ -232,8 +232,25 @@ class Part:
 
     @property
     def size(self) -> float:
-        """Diagonal of the bounding box in mm."""
-        return float(np.linalg.norm(self.bbox[3:] - self.bbox[:3]))
+        """Size in mm: twice the largest distance from the centre of mass to the part.
+
+        Unlike a bounding-box diagonal it does not change when the part is
+        turned, so scales, clearances and disturbances do not depend on the
+        frame.  Measured over vertices, face boundaries and curved-face
+        samples; the bounding box is used when there is no geometry.
+        """
+        cached = getattr(self, "_size_cache", None)
+        if cached is not None:
+            return cached
+        pts = [self.vertices] + [f.vertices3d() for f in self.planar_faces]
+        pts += [cf.points for cf in self.curved_faces]
+        pts = [p for p in pts if len(p)]
+        if pts:
+            value = 2.0 * float(np.max(np.linalg.norm(np.vstack(pts) - self.com, axis=1)))
+        else:
+            value = float(np.linalg.norm(self.bbox[3:] - self.bbox[:3]))
+        object.__setattr__(self, "_size_cache", value)
+        return value
 
     def face_by_name(self, name: str) -> PlanarFace | CurvedFace | None:
         """Return the face called ``FaceN`` or None."""

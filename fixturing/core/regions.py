@@ -185,9 +185,10 @@ def _contact_patches(face: PlanarFace, part_idx: int, contacts: list[Contact], g
         if n_in @ face.normal > -0.999:
             continue  # not a patch on this face (force not along its normal)
         d = np.abs((c.points - face.origin) @ face.normal)
-        if np.any(d > 2 * gap + 1e-9):
+        on_face = c.points[d <= 2 * gap + 1e-9]  # a patch may span parallel steps
+        if not len(on_face):
             continue
-        st = face.to_plane(c.points)
+        st = face.to_plane(on_face)
         if len(st) >= 3:
             hull = st[hull_2d(st)]
             shapes.append(Polygon(hull).buffer(gap) if len(hull) >= 3 else Point(st[0]).buffer(gap))
@@ -250,15 +251,16 @@ def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: floa
     n = face.normal
     base = float(n @ face.origin)
     shapes = []
-    for j in _near_parts(bboxes, prism_box, part_idx):
+    near = list(_near_parts(bboxes, prism_box, part_idx)) + [part_idx]  # overhangs of its own
+    for j in near:
         other = assembly.parts[j]
         pts, starts, normals = _rings3d(other)
         if len(pts):
             d = pts @ n - base
             tilt = np.abs(normals @ n)
             for k in range(len(starts) - 1):
-                if tilt[k] < 1e-9:
-                    continue  # edge-on: no area in the shadow
+                if tilt[k] < 1e-9 or (j == part_idx and other.planar_faces[k] is face):
+                    continue  # edge-on (no area in the shadow), or the face itself
                 dk = d[starts[k]:starts[k + 1]]
                 if dk.max() < gap or dk.min() > clearance:
                     continue  # entirely outside the approach slab

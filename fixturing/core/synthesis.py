@@ -265,7 +265,8 @@ class _Problem:
         return rows, cols, vals, len(H)
 
 
-def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewest: bool, backend):
+def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewest: bool, backend,
+                big_m: float = 0.0):
     """Build and solve the fixel LP (or MIP) for one external wrench."""
     A_eq, base, nr, sbase, n_cols = prob.blocks()
     ns = len(prob.samples)
@@ -288,7 +289,7 @@ def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewe
             r += nr
     M = 0.0
     if fewest:
-        M = 20.0 * max(float(np.abs(g).sum()), 1.0)
+        M = max(20.0 * max(float(np.abs(g).sum()), 1.0), big_m)
         fix_cols = np.r_[np.arange(base, base + nr), np.arange(sbase, sbase + ns)]
         idx = r + np.arange(n_fix)
         rows += [idx, idx]; cols += [fix_cols, n_cols + n_u + np.arange(n_fix)]
@@ -431,13 +432,21 @@ def synthesize(
     kept: list[Fixel] = []
     mip_gap = 0.0
     joint = settings.fewest and len(cases) > 1
+    big_m = 0.0  # a bound on any fixel force, from the plain LP (scaled units)
+    plain = None
+    if settings.fewest and not joint:
+        plain = synthesize(assembly, contacts, candidates, tol,
+                           replace(settings, fewest=False), backend=backend)
+        forces = [f.force for f in plain.fixels + plain.rejected]
+        big_m = 10.0 * max(forces, default=0.0) / F
     for name, g in cases:
         prob = _Problem(assembly, contacts, candidates, kept)
         vertex = settings.form == "vertex" and not settings.fewest
         if vertex:
             res, owner = _solve_case_vertex(prob, g, backend)
         else:
-            res, base, nr, sbase, ns = _solve_case(prob, g, settings, settings.fewest and not joint, backend)
+            res, base, nr, sbase, ns = _solve_case(prob, g, settings, settings.fewest and not joint,
+                                                   backend, big_m)
         solves.append(_stat(name, res))
         if res.status == lp.INFEASIBLE or not res.ok:
             unheld = _unheld_parts(assembly, contacts, candidates, g, settings, backend, kept)
@@ -451,6 +460,9 @@ def synthesize(
                                    n_regions=len(candidates.regions), n_samples=len(candidates.samples),
                                    rejected=kept)
         mip_gap = max(mip_gap, res.mip_gap)
+        if not vertex:
+            big_m = max(big_m, 10.0 * float(np.max(res.x[base:base + nr], initial=0.0)),
+                        10.0 * float(np.max(res.x[sbase:sbase + ns], initial=0.0)))
         if vertex:
             new = _extract_vertex(prob, res.x, owner, 1e-7)
         else:
@@ -463,15 +475,12 @@ def synthesize(
         # count can only go down.
         lp_count = len(kept)
         points = _joint_points(candidates, kept, tol)
-        chosen, gap_j, stat = _joint_mip(assembly, contacts, points, cases, settings, backend)
+        chosen, gap_j, stat = _joint_mip(assembly, contacts, points, cases, settings, backend, big_m)
         solves.append(stat)
         if chosen is not None:
             kept = chosen
             mip_gap = gap_j
-    elif settings.fewest:
-        plain = synthesize(assembly, contacts, candidates, tol,
-                           SynthesisSettings(settings.mode, False, settings.disturbance, settings.tie_break),
-                           backend=backend)
+    elif plain is not None:
         lp_count = len(plain.fixels) if plain.ok else None
     kept = _gravity_forces(assembly, contacts, kept, wm0.g, backend, solves)
     ver = verify(assembly, contacts, kept, candidates, tol, cases, backend)
@@ -502,7 +511,8 @@ def _joint_points(candidates: CandidateSet, kept: list[Fixel], tol: Tolerances) 
     return _merge_new(pts, [], tol)
 
 
-def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: SynthesisSettings, backend):
+def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: SynthesisSettings, backend,
+               big_m: float = 0.0):
     """Fewest fixels holding every load case; binaries shared by all cases."""
     wm = build_wrench(assembly, contacts + [f.contact() for f in points])
     n_p = len(points)
@@ -513,7 +523,7 @@ def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: Synthes
     A_eq = sp.block_diag([wm.W] * n_case, format="csc")
     A_eq = sp.hstack([A_eq, sp.csc_matrix((n_row * n_case, n_p))], format="csc")
     b_eq = -np.concatenate([g for _, g in cases])
-    M = 20.0 * max(max(float(np.abs(g).sum()) for _, g in cases), 1.0)
+    M = max(20.0 * max(max(float(np.abs(g).sum()) for _, g in cases), 1.0), big_m)
     k_idx, j_idx = np.meshgrid(np.arange(n_case), np.arange(n_p), indexing="ij")
     k_idx, j_idx = k_idx.ravel(), j_idx.ravel()
     r = np.arange(len(k_idx))

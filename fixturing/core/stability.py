@@ -21,6 +21,7 @@ from . import lp
 from .errors import SolverError
 from .model import Assembly, Contact
 from .tolerance import Tolerances
+from .geometry import plane_axes
 from .wrench import WrenchModel, build_wrench
 
 STABLE = "stable"
@@ -309,6 +310,45 @@ def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None
     return sorted(moving)
 
 
+def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: list | None = None) -> bool:
+    """True if some zero-work motion is not level.
+
+    Level motions keep every centre of mass at its height and turn parts
+    only about the vertical (sliding and spinning on a frictionless floor).
+    Over the zero-work cone ``W^T q >= 0, g^T q = 0, |q| <= 1`` this
+    maximises a random combination (both signs) of the non-level parts of
+    ``q``: each part's vertical velocity and its rotation about the two
+    horizontal axes.  The test does not depend on the world axes.
+    """
+    nq = len(wm.g)
+    if nq == 0:
+        return False
+    down = down / max(np.linalg.norm(down), 1e-300)
+    h1, h2 = plane_axes(down)
+    rows, cols, vals = [], [], []
+    r = 0
+    for p, r0 in wm.row_of_part.items():
+        for vec, off in ((down, 0), (h1, 3), (h2, 3)):
+            for k in range(3):
+                rows.append(r); cols.append(r0 + off + k); vals.append(vec[k])
+            r += 1
+    P = sp.csr_matrix((vals, (rows, cols)), shape=(r, nq))
+    rng = np.random.default_rng(2024)
+    t = rng.normal(size=r)
+    WT = wm.W.T.tocsr()
+    A = sp.vstack([-WT, sp.csr_matrix(-wm.g[None, :]), sp.csr_matrix(wm.g[None, :]),
+                   _spin_rows(wm, nq, False)[0]], format="csr")
+    b = np.zeros(A.shape[0])
+    for sign in (1.0, -1.0):
+        res = lp.solve(-sign * (P.T @ t), A_ub=A, b_ub=b, lb=-np.ones(nq), ub=np.ones(nq),
+                       backend=backend)
+        if solves is not None:
+            solves.append(_stat("non-level", res))
+        if res.ok and -res.objective > 1e-7 * np.abs(t).sum():
+            return True
+    return False
+
+
 def _axis_word(vec: np.ndarray) -> str:
     k = int(np.argmax(np.abs(vec)))
     if abs(vec[k]) > 0.999:
@@ -345,16 +385,25 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
             down = g[:3] / max(np.linalg.norm(g[:3]), 1e-300)
             verb = "spin" if abs(axis @ down) > 1 - 1e-6 else "roll"
             out.append(FreeMotion(p, OWN_AXIS, axis, f"{verb} about {_axis_word(axis)} (its own axis)"))
-        # One-sided freedoms along the coordinate axes.
-        for k in range(3):
-            for sgn in (1.0, -1.0):
-                e = np.zeros(6); e[k] = sgn
-                if len(basis) and np.linalg.norm(basis @ e) > 0.999:
-                    continue
-                sep = M @ e if len(M) else np.zeros(0)
-                if abs(g @ e) <= 1e-9 and np.all(sep >= -1e-9) and np.any(sep > 1e-9):
-                    word = ("+" if sgn > 0 else "-") + _AXES[k]
-                    out.append(FreeMotion(p, "move-away", e[:3].copy(), f"move away along {word}"))
+        # One-sided freedoms: along the axes and along the part's own
+        # contact normals (moving straight off a wall, in any frame).
+        cands = [np.eye(3)[k] * sgn for k in range(3) for sgn in (1.0, -1.0)]
+        if len(M):
+            normals = M[:, :3] / np.maximum(np.linalg.norm(M[:, :3], axis=1, keepdims=True), 1e-300)
+            cands += list(normals)
+        found: list[np.ndarray] = []
+        for d in cands:
+            if any(float(d @ f) > 1 - 1e-6 for f in found):
+                continue
+            e = np.r_[d, np.zeros(3)]
+            if len(basis) and np.linalg.norm(basis @ e) > 0.999:
+                continue  # a two-sided slide, already described
+            sep = M @ e if len(M) else np.zeros(0)
+            if abs(g @ e) <= 1e-9 and np.all(sep >= -1e-9) and np.any(sep > 1e-9):
+                found.append(d)
+                k = int(np.argmax(np.abs(d)))
+                word = (("+" if d[k] > 0 else "-") + _AXES[k]) if abs(d[k]) > 0.999 else _axis_word(d)
+                out.append(FreeMotion(p, "move-away", d.copy(), f"move away along {word}"))
     return out
 
 

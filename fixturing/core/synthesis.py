@@ -29,7 +29,7 @@ from .errors import InputError
 from .geometry import point_in_polyhedron
 from .model import Assembly, Contact
 from .regions import CandidateSet, Region
-from .stability import NEUTRAL, OWN_AXIS, STABLE, StabilityResult, analyze
+from .stability import NEUTRAL, STABLE, StabilityResult, analyze, nonlevel_zero_work
 from .tolerance import Tolerances
 from .wrench import build_wrench, point_columns, scales
 
@@ -636,13 +636,7 @@ def verify(
     verdict = st.verdict
     ok_verdict = verdict == STABLE
     if verdict == NEUTRAL:
-        down = _down(assembly)
-        level = not st.coupled_free and all(
-            (fm.kind in ("slide", "move-away") and abs(fm.direction @ down) < 1e-6)
-            or (fm.kind == "spin" and abs(abs(fm.direction @ down) - 1.0) < 1e-6)
-            or fm.kind == OWN_AXIS
-            for fm in st.free
-        )
+        level = not nonlevel_zero_work(st.wrench, _down(assembly), backend)
         ok_verdict = level
         words = "; ".join(f"{k} {v}" for k, v in free.items())
         if level:

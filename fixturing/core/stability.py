@@ -266,7 +266,8 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
     x = res2.x if res2.ok else res.x
     q = x[:nq] - x[nq:]
     rate = float(-wm.g @ q)
-    return _split_motion(wm, q), rate
+    physical = q * wm.row_scale if wm.row_scale is not None else q
+    return _split_motion(wm, physical), rate
 
 
 def _split_motion(wm: WrenchModel, q: np.ndarray) -> list[PartMotion]:

@@ -173,7 +173,8 @@ class SynthesisSettings:
 
 
 def load_cases(assembly: Assembly, wm_g: np.ndarray, row_of: dict, settings: SynthesisSettings,
-               L: float, F: float, spin_axes: dict | None = None):
+               L: float, F: float, spin_axes: dict | None = None,
+               row_scale: np.ndarray | None = None):
     """Scaled external wrenches ``g`` the fixture must hold, one per case.
 
     The first case is gravity.  Robust mode adds, for every part at once,
@@ -206,7 +207,7 @@ def load_cases(assembly: Assembly, wm_g: np.ndarray, row_of: dict, settings: Syn
                 continue
             name = ("F" if k < 3 else "M") + "XYZ"[k % 3] + ("+" if sign > 0 else "-")
             base = wm_g if settings.mode == "robust" else np.zeros_like(wm_g)
-            cases.append((name, base + d))
+            cases.append((name, base + d * (row_scale if row_scale is not None else 1.0)))
     return cases
 
 
@@ -248,6 +249,8 @@ class _Problem:
             com = self.assembly.parts[smp.part].com
             put(r0, sbase + k, point_columns(smp.point[None], smp.normal, com, self.L)[:, 0])
         n_cols = sbase + len(self.samples)
+        if self.wm.row_scale is not None:
+            vals = np.asarray(vals, dtype=float) * self.wm.row_scale[np.asarray(rows, dtype=int)]
         A_new = sp.csc_matrix((vals, (rows, cols)), shape=(n_rows, n_cols))
         W_old = sp.hstack([self.wm.W, sp.csc_matrix((n_rows, n_cols - base))], format="csc")
         return (W_old + A_new).tocsc(), base, nr, sbase, n_cols
@@ -333,14 +336,15 @@ def _solve_case_vertex(prob: _Problem, g: np.ndarray, backend):
         pts = np.array([reg.point(*st) for st in reg.polygon])
         block = point_columns(pts, reg.normal, prob.assembly.parts[reg.part].com, prob.L)
         full = sp.lil_matrix((n_rows, len(pts)))
-        full[r0:r0 + 6, :] = block
+        full[r0:r0 + 6, :] = block * prob.wm.row_scale[r0:r0 + 6, None]
         cols.append(full.tocsc())
         owner.extend([k] * len(pts))
     for smp in prob.samples:
         r0 = prob.wm.row_of_part[smp.part]
         full = sp.lil_matrix((n_rows, 1))
         full[r0:r0 + 6, 0] = point_columns(smp.point[None], smp.normal,
-                                           prob.assembly.parts[smp.part].com, prob.L)
+                                           prob.assembly.parts[smp.part].com,
+                                           prob.L) * prob.wm.row_scale[r0:r0 + 6, None]
         cols.append(full.tocsc())
         owner.append(-1)
     A = sp.hstack(cols, format="csc")
@@ -427,7 +431,8 @@ def synthesize(
         raise InputError("no face is open for fixels (" + "; ".join(reasons) + ")")
     L, F = scales(assembly)
     wm0 = build_wrench(assembly, contacts)
-    cases = load_cases(assembly, wm0.g, wm0.row_of_part, settings, L, F, wm0.spin_axes)
+    cases = load_cases(assembly, wm0.g, wm0.row_of_part, settings, L, F, wm0.spin_axes,
+                       wm0.row_scale)
     solves: list[dict] = []
     kept: list[Fixel] = []
     mip_gap = 0.0

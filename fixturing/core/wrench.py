@@ -45,6 +45,10 @@ class WrenchModel:
         its centre of mass (one for a body of revolution, three for a ball);
         turning about them moves nothing and is left out of the motion
         analysis.
+    row_scale : (6 * n_movable,) array
+        Factors applied to the rows of ``W`` and ``g`` (see
+        :func:`part_row_scales`); multiply a solved motion by them to get
+        physical velocities in the units of ``length_scale``.
     """
 
     W: sp.csc_matrix
@@ -56,6 +60,7 @@ class WrenchModel:
     length_scale: float
     force_scale: float
     spin_axes: dict = field(default_factory=dict)
+    row_scale: np.ndarray | None = None
 
     @property
     def n_points(self) -> int:
@@ -127,9 +132,11 @@ def build_wrench(assembly: Assembly, contacts: list[Contact]) -> WrenchModel:
         xyz.append(ct.points)
         col += k
     n_rows = 6 * len(movable)
+    row_scale = part_row_scales(assembly, row_of, L, F)
     if rows:
+        rr = np.concatenate(rows)
         W = sp.csc_matrix(
-            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            (np.concatenate(vals) * row_scale[rr], (rr, np.concatenate(cols))),
             shape=(n_rows, col),
         )
     else:
@@ -138,6 +145,7 @@ def build_wrench(assembly: Assembly, contacts: list[Contact]) -> WrenchModel:
     g = np.zeros(n_rows)
     for p, r0 in row_of.items():
         g[r0:r0 + 3] = assembly.parts[p].mass * assembly.gravity / F
+    g *= row_scale
     return WrenchModel(
         W=W, g=g, row_of_part=row_of, movable=list(movable),
         point_contact=np.array(point_contact, dtype=int),
@@ -145,4 +153,24 @@ def build_wrench(assembly: Assembly, contacts: list[Contact]) -> WrenchModel:
         length_scale=L, force_scale=F,
         spin_axes={p: ax for p in movable
                    if (ax := symmetry_axes(assembly.parts[p])) is not None},
+        row_scale=row_scale,
     )
+
+
+def part_row_scales(assembly: Assembly, row_of: dict, L: float, F: float) -> np.ndarray:
+    """Per-row factors that bring every part's equations to order one.
+
+    A part's three force rows are divided by its own weight (in units of
+    ``F``) and its moment rows also by its own size (in units of ``L``), so
+    that a 10 g part next to a 1 t part is not lost in the solver's
+    tolerances.  Scaling rows changes neither the force solution nor the
+    cone of admissible motions (``q_physical = row_scale * q``).
+    """
+    scale = np.ones(6 * len(row_of))
+    gnorm = float(np.linalg.norm(assembly.gravity)) or 1.0
+    for p, r0 in row_of.items():
+        part = assembly.parts[p]
+        w = max(part.mass * gnorm / F, 1e-300)
+        scale[r0:r0 + 3] = 1.0 / w
+        scale[r0 + 3:r0 + 6] = 1.0 / (w * max(part.size / L, 1e-300))
+    return scale

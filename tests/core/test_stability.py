@@ -803,7 +803,9 @@ def motion_vector(wm, motion):
         r0 = wm.row_of_part[m.part]
         q[r0:r0 + 3] = m.v
         q[r0 + 3:r0 + 6] = m.w * wm.length_scale
-    return q
+    # The solver's rows are scaled per part; its velocities are the
+    # physical ones divided by the same factors.
+    return q / wm.row_scale
 
 
 def test_force_and_velocity_formulations_agree():

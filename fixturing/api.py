@@ -184,7 +184,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
                                   require_fixed=False)
     region_settings = RegionSettings(forbid=list(forbid), approach=list(approach),
                                      tip_radius=tip, clearance=clr)
-    opts = {"mode": mode, "fewest": bool(fewest), "forbid": list(forbid), "approach": list(approach),
+    opts = {"mode": mode, "fewest": bool(fewest), "forbid": list(forbid),
+            "approach": list(approach) or "all sides",
             "tip_radius_mm": tip, "clearance_mm": clr or "auto",
             "disturbance": settings.disturbance, "fixed": list(fixed)}
     run = Run(res, None, records, doc, opts, _source_path(source))

@@ -31,7 +31,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gravity", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
                    help="gravity in m/s^2 (default 0 0 -9.80665)")
     p.add_argument("--tolerance", type=float, default=None, metavar="MM",
-                   help="contact gap tolerance in mm (default: 1e-5 of the model size)")
+                   help="contact gap tolerance in mm (0 or omitted: 1e-5 of the model size)")
     p.add_argument("--solver", choices=["highspy", "scipy"], default=None,
                    help="LP backend (default: highspy if installed)")
     p.add_argument("--json", type=Path, default=None, metavar="OUT.json", help="write results as JSON")

@@ -68,10 +68,13 @@ def _read_step_products(path, fixed_names, density, gravity, deflection):
         params.SetBool("UseLinkGroup", saved)
         reader._close_new(before)
     wanted = [str(n) for n in (fixed_names or ())]
+    labels = [p.label for p in asm.parts]
     for k, (part, rec) in enumerate(zip(asm.parts, records), start=1):
         part.name = rec.name = f"Solid{k}"
         part.object_name = part.name
         rec.obj = None
+        if labels.count(part.label) > 1:  # one product for many solids: names tell them apart
+            part.label = rec.label = part.name
     known = {p.name for p in asm.parts} | {p.label for p in asm.parts}
     unknown = [n for n in wanted if n not in known]
     if unknown:

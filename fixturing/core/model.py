@@ -309,6 +309,8 @@ class Assembly:
 
     def __post_init__(self) -> None:
         self.gravity = _vec3(self.gravity, "gravity")
+        if float(np.linalg.norm(self.gravity)) == 0.0:
+            raise InputError("gravity must not be zero (it is what the parts have to stand against)")
         names = [p.name for p in self.parts]
         if len(set(names)) != len(names):
             dup = sorted({n for n in names if names.count(n) > 1})

@@ -421,7 +421,9 @@ def build_candidates(
             if shrink > 0:
                 open_poly = open_poly.buffer(-shrink, join_style=2)
             if open_poly.is_empty or open_poly.area <= (gap * gap):
-                cs.excluded[key] = "no open, reachable area left"
+                cs.excluded[key] = "no open, reachable area left" + (
+                    f" after shrinking by the tip radius {settings.tip_radius:g} mm"
+                    if settings.tip_radius > 0 else "")
                 continue
             for piece in convex_pieces(open_poly):
                 piece = orient(piece, 1.0)

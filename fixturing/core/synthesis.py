@@ -457,7 +457,8 @@ def synthesize(
             unheld = _unheld_parts(assembly, contacts, candidates, g, settings, backend, kept)
             names = ", ".join(assembly.parts[p].display for p in unheld) or "some parts"
             msg = (f"no fixture exists on the allowed faces for load case {name}: "
-                   f"{names} cannot be held")
+                   f"{names} cannot be held (forbidden faces, approach sides and the approach "
+                   f"clearance decide which faces may carry fixels)")
             if res.status != lp.INFEASIBLE:
                 msg = f"the fixel LP ended with status {res.status} ({res.detail}) in load case {name}"
             return SynthesisResult(False, settings.mode, settings.fewest, [], 0.0, None, unheld,

@@ -148,7 +148,8 @@ def fixture_dict(before: AnalysisResult, syn, settings: dict | None = None) -> d
             "ok": ver.ok, "verdict_after": ver.verdict, "free_directions": ver.free_text,
             "residual": _r(ver.residual, 12), "load_cases_held": ver.cases_held,
             "load_cases": ver.cases_total, "fixels_on_faces": ver.on_face,
-            "fixels_in_regions": ver.in_region, "messages": ver.messages,
+            "fixels_in_regions": ver.in_region, "fixels_outside_other_parts": ver.outside_parts,
+            "messages": ver.messages,
         },
         "synthesis": {
             "regions": syn.n_regions, "samples": syn.n_samples, "lp_fixel_count": syn.lp_fixel_count,

@@ -88,6 +88,7 @@ class Verification:
     on_face: bool
     in_region: bool
     messages: list[str] = field(default_factory=list)
+    outside_parts: bool = True
 
 
 @dataclass
@@ -701,7 +702,7 @@ def verify(
                 msgs.append(f"fixel on {part.display}.{f.face} is not on a face sample")
     ok = ok_verdict and on_face and in_region and outside and held == total and not (
         st.forces is not None and residual > tol.lp_feasibility)
-    return Verification(ok, verdict, free, residual, held, total, on_face, in_region, msgs)
+    return Verification(ok, verdict, free, residual, held, total, on_face, in_region, msgs, outside)
 
 
 def _down(assembly: Assembly) -> np.ndarray:

@@ -186,6 +186,10 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
     res = lp.solve(np.zeros(n) if qp else np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend,
                    hessian_diag=np.ones(n) if qp else None)
     solves.append(_stat("force", res))
+    if qp and res.status == lp.ERROR:
+        # HiGHS' QP solver gave up: the LP answers the same question.
+        res = lp.solve(np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend)
+        solves.append(_stat("force-lp", res))
     if res.status == lp.INFEASIBLE:
         return None, float("nan")
     if not res.ok:

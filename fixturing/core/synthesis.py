@@ -444,7 +444,7 @@ def synthesize(
         plain = synthesize(assembly, contacts, candidates, tol,
                            replace(settings, fewest=False), backend=backend)
         forces = [f.force for f in plain.fixels + plain.rejected]
-        big_m = 10.0 * max(forces, default=0.0) / F
+        big_m = 3.0 * max(forces, default=0.0) / F
     for name, g in cases:
         prob = _Problem(assembly, contacts, candidates, kept)
         vertex = settings.form == "vertex" and not settings.fewest
@@ -454,6 +454,13 @@ def synthesize(
             res, base, nr, sbase, ns = _solve_case(prob, g, settings, settings.fewest and not joint,
                                                    backend, big_m)
         solves.append(_stat(name, res))
+        if plain is not None and plain.ok and not res.ok and res.status != lp.INFEASIBLE:
+            # The MIP found no solution in its time: keep the LP's fixture.
+            plain.message += f" (fewest: the MIP ended with status {res.status}; the LP's fixels are shown)"
+            plain.lp_fixel_count = len(plain.fixels)
+            plain.fewest = True
+            plain.solves = solves + plain.solves
+            return plain
         if res.status == lp.INFEASIBLE or not res.ok:
             unheld = _unheld_parts(assembly, contacts, candidates, g, settings, backend, kept)
             names = ", ".join(assembly.parts[p].display for p in unheld) or "some parts"
@@ -468,8 +475,8 @@ def synthesize(
                                    rejected=kept)
         mip_gap = max(mip_gap, res.mip_gap)
         if not vertex:
-            big_m = max(big_m, 10.0 * float(np.max(res.x[base:base + nr], initial=0.0)),
-                        10.0 * float(np.max(res.x[sbase:sbase + ns], initial=0.0)))
+            big_m = max(big_m, 3.0 * float(np.max(res.x[base:base + nr], initial=0.0)),
+                        3.0 * float(np.max(res.x[sbase:sbase + ns], initial=0.0)))
         if vertex:
             new = _extract_vertex(prob, res.x, owner, 1e-7)
         else:
@@ -492,6 +499,16 @@ def synthesize(
     kept = _gravity_forces(assembly, contacts, kept, wm0.g, backend, solves)
     ver = verify(assembly, contacts, kept, candidates, tol, cases, backend)
     total = float(sum(f.force for f in kept))
+    if not ver.ok and plain is not None and plain.ok:
+        # The fewest-fixel answer balances the loads but is not a fixture
+        # (e.g. a part can tip about a fixel without work): show the LP's.
+        plain.message += (" (fewest: the mixed-integer answer with "
+                          f"{len(kept)} fixels failed verification: " + "; ".join(ver.messages) + ")")
+        plain.fewest = True
+        plain.lp_fixel_count = len(plain.fixels)
+        plain.rejected = kept
+        plain.solves = solves + plain.solves
+        return plain
     if ver.ok and not kept:
         msg = "no fixels needed: the assembly holds every load case as it is"
     elif ver.ok:

@@ -162,3 +162,18 @@ def test_fewest_finds_a_fixel_needing_a_large_force():
     assert max(f.force for f in plain.fixels) > 50 * G
     assert len(few.fixels) <= len(plain.fixels)
     assert few.total_force == pytest.approx(plain.total_force, rel=1e-3)
+
+
+def test_fewest_falls_back_to_a_verified_fixture():
+    # A toppling tower with a one-second MIP: whatever the MIP returns in
+    # time, the answer shown is a verified fixture (the LP's if need be).
+    parts = [floor()] + [box_part(f"B{k}", (10, 10, 10), (3.0 * k, 0, 10 * k)) for k in range(12)]
+    asm = Assembly(parts)
+    res = run_analysis(asm)
+    assert res.verdict == "unstable"
+    cand = build_candidates(asm, res.contacts, res.tolerances.gap, RegionSettings())
+    syn = synthesize(asm, res.contacts, cand, res.tolerances,
+                     SynthesisSettings(mode="gravity", fewest=True, time_limit=1.0))
+    assert syn.ok, syn.message
+    assert syn.fixels and syn.verification.ok
+    assert len(syn.fixels) <= syn.lp_fixel_count

@@ -436,3 +436,24 @@ def test_partdesign_body_is_read_from_a_saved_file(tmp_path):
     assert movable[0]["mass_kg"] == pytest.approx(7850 * 40 * 20 * 30 * 1e-9, rel=1e-9)
     total = sum(sum(c["force_N"]) for c in data["contacts"])
     assert total == pytest.approx(movable[0]["mass_kg"] * 9.80665, rel=1e-6)
+
+
+def test_zero_gravity_is_refused(stable_file):
+    proc = cli("analyze", stable_file, "--gravity", "0", "0", "0")
+    assert proc.returncode == 2
+    assert "gravity must not be zero" in proc.stderr
+
+
+def test_step_solids_sharing_one_product_are_told_apart(tmp_path):
+    # Part.export writes all solids as one product: labels would repeat.
+    import Part
+
+    shape = Part.makeCompound([Part.makeBox(100, 100, 10, Vector(-50, -50, -10)),
+                               Part.makeBox(10, 10, 10)])
+    step = tmp_path / "one_product.step"
+    shape.exportStep(str(step))
+    out = tmp_path / "o.json"
+    proc = cli("analyze", step, "--fixed", "Solid1", "--json", out)
+    assert proc.returncode == 0, proc.stderr
+    labels = [p["label"] for p in json.loads(out.read_text())["parts"]]
+    assert len(set(labels)) == len(labels)

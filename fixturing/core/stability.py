@@ -285,6 +285,14 @@ def _split_motion(wm: WrenchModel, q: np.ndarray) -> list[PartMotion]:
     return out
 
 
+def _zero_work_cone(wm: WrenchModel) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Rows ``A q <= 0`` of the zero-work cone: ``W^T q >= 0``, ``g^T q = 0``, no spin of symmetric parts."""
+    nq = len(wm.g)
+    A = sp.vstack([-wm.W.T.tocsr(), sp.csr_matrix(-wm.g[None, :]), sp.csr_matrix(wm.g[None, :]),
+                   _spin_rows(wm, nq, False)[0]], format="csr")
+    return A, np.zeros(A.shape[0])
+
+
 def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None) -> list[int]:
     """Parts that move in some zero-work motion of the whole assembly.
 
@@ -297,10 +305,7 @@ def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None
         return []
     rng = np.random.default_rng(12345)
     t = rng.normal(size=nq)
-    WT = wm.W.T.tocsr()
-    A = sp.vstack([-WT, sp.csr_matrix(-wm.g[None, :]), sp.csr_matrix(wm.g[None, :]),
-                   _spin_rows(wm, nq, False)[0]], format="csr")
-    b = np.zeros(A.shape[0])
+    A, b = _zero_work_cone(wm)
     moving: set[int] = set()
     for sign in (1.0, -1.0):
         res = lp.solve(-sign * t, A_ub=A, b_ub=b, lb=-np.ones(nq), ub=np.ones(nq), backend=backend)
@@ -340,10 +345,7 @@ def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: 
     P = sp.csr_matrix((vals, (rows, cols)), shape=(r, nq))
     rng = np.random.default_rng(2024)
     t = rng.normal(size=r)
-    WT = wm.W.T.tocsr()
-    A = sp.vstack([-WT, sp.csr_matrix(-wm.g[None, :]), sp.csr_matrix(wm.g[None, :]),
-                   _spin_rows(wm, nq, False)[0]], format="csr")
-    b = np.zeros(A.shape[0])
+    A, b = _zero_work_cone(wm)
     for sign in (1.0, -1.0):
         res = lp.solve(-sign * (P.T @ t), A_ub=A, b_ub=b, lb=-np.ones(nq), ub=np.ones(nq),
                        backend=backend)

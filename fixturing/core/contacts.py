@@ -386,10 +386,12 @@ def _edge_edge(pa: Part, pb: Part, tol, sin_tol, col) -> None:
             return
     a0, a1, b0, b1 = A0[ia], A1[ia], B0[ib], B1[ib]
     da, db = a1 - a0, b1 - b0
-    cr = np.cross(da, db)
-    la = np.linalg.norm(da, axis=1)
-    lb = np.linalg.norm(db, axis=1)
-    crossing = np.linalg.norm(cr, axis=1) > sin_tol * la * lb  # parallel: faces/vertices cover it
+    cr = np.column_stack((da[:, 1] * db[:, 2] - da[:, 2] * db[:, 1],
+                          da[:, 2] * db[:, 0] - da[:, 0] * db[:, 2],
+                          da[:, 0] * db[:, 1] - da[:, 1] * db[:, 0]))  # da x db, row by row
+    la = np.sqrt(np.einsum("ij,ij->i", da, da))
+    lb = np.sqrt(np.einsum("ij,ij->i", db, db))
+    crossing = np.sqrt(np.einsum("ij,ij->i", cr, cr)) > sin_tol * la * lb  # parallel: faces/vertices cover it
     if not np.any(crossing):
         return
     ia, ib, cr = ia[crossing], ib[crossing], cr[crossing]

@@ -394,23 +394,23 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
             out.append(FreeMotion(p, OWN_AXIS, axis, f"{verb} about {_axis_word(axis)} (its own axis)"))
         # One-sided freedoms: along the axes and along the part's own
         # contact normals (moving straight off a wall, in any frame).
-        cands = [np.eye(3)[k] * sgn for k in range(3) for sgn in (1.0, -1.0)]
-        if len(M):
-            normals = M[:, :3] / np.maximum(np.linalg.norm(M[:, :3], axis=1, keepdims=True), 1e-300)
-            cands += list(normals)
+        cands = np.vstack([np.eye(3), -np.eye(3)]
+                          + ([M[:, :3] / np.maximum(np.linalg.norm(M[:, :3], axis=1, keepdims=True),
+                                                    1e-300)] if len(M) else []))
+        _, first = np.unique(np.round(cands, 6), axis=0, return_index=True)
+        cands = cands[np.sort(first)]
+        sep = M[:, :3] @ cands.T if len(M) else np.zeros((0, len(cands)))  # (points, candidates)
+        ok = (np.abs(g[:3] @ cands.T) <= 1e-9) & np.all(sep >= -1e-9, axis=0) & np.any(sep > 1e-9, axis=0)
+        if len(basis):
+            ok &= np.linalg.norm(basis[:, :3] @ cands.T, axis=0) <= 0.999  # not a two-sided slide
         found: list[np.ndarray] = []
-        for d in cands:
+        for d in cands[ok]:
             if any(float(d @ f) > 1 - 1e-6 for f in found):
                 continue
-            e = np.r_[d, np.zeros(3)]
-            if len(basis) and np.linalg.norm(basis @ e) > 0.999:
-                continue  # a two-sided slide, already described
-            sep = M @ e if len(M) else np.zeros(0)
-            if abs(g @ e) <= 1e-9 and np.all(sep >= -1e-9) and np.any(sep > 1e-9):
-                found.append(d)
-                k = int(np.argmax(np.abs(d)))
-                word = (("+" if d[k] > 0 else "-") + _AXES[k]) if abs(d[k]) > 0.999 else _axis_word(d)
-                out.append(FreeMotion(p, "move-away", d.copy(), f"move away along {word}"))
+            found.append(d)
+            k = int(np.argmax(np.abs(d)))
+            word = (("+" if d[k] > 0 else "-") + _AXES[k]) if abs(d[k]) > 0.999 else _axis_word(d)
+            out.append(FreeMotion(p, "move-away", d.copy(), f"move away along {word}"))
     return out
 
 

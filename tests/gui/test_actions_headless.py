@@ -128,8 +128,7 @@ def test_settings_object_survives_save(doc, fa, tmp_path):
 def test_recorded_macro_replays_without_gui(gui_run, tmp_path):
     """The lines recorded in the GUI run on a fresh copy of the file."""
     lines = gui_run[0].get("macro") or []
-    if not lines:
-        pytest.skip("the GUI run recorded nothing")
+    assert lines, "the GUI run recorded no macro lines"
     path = tmp_path / "table_and_boxes.FCStd"
     shutil.copyfile(EXAMPLE, path)
     if "table_and_boxes" in App.listDocuments():

@@ -371,7 +371,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
                  time_limit: float | None = None, progress=None, margin: float | None = None,
                  loads: Sequence = (), quality: bool = False,
                  friction: float | None = None, fixel_friction: float | None = None,
-                 cone_edges: int | None = None, part_options: PartOptions | None = None) -> Run:
+                 cone_edges: int | None = None, part_options: PartOptions | None = None,
+                 elements: Sequence[str] | None = None) -> Run:
     """Analyse, and when the assembly does not stand, synthesise a fixture.
 
     Parameters
@@ -405,6 +406,9 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     quality : bool
         Also compute the verified fixture's closure, epsilons and margins
         (``Run.quality``; the command line asks for them).
+    elements : sequence of str, optional
+        Fixture element kinds: ``point``, ``line``, ``plane`` (default
+        point fixels only; :mod:`fixturing.core.elements`).
 
     Returns
     -------
@@ -432,6 +436,7 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
         disturbance=prefs["disturbance"] if disturbance is None else disturbance,
         time_limit=prefs["time_limit"] if time_limit is None else time_limit,
         margin=float(margin or 0.0), loads=tuple(loads),
+        elements=tuple(elements) if elements else ("point",),
     )
     tip = validate.number("tip_radius", prefs["tip_radius"] if tip_radius is None else tip_radius,
                           unit="mm", minimum=0.0)
@@ -458,6 +463,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
             "disturbance": settings.disturbance, "fixed": list(fixed)}
     if margin:
         opts["margin_mm"] = float(margin)
+    if tuple(settings.elements) != ("point",):
+        opts["elements"] = list(settings.elements)
     if loads:
         opts["loads"] = [{"part": ld.part, "force_N": list(ld.force), "moment_Nmm": list(ld.moment),
                           "at_mm": None if ld.at is None else list(ld.at), "name": ld.label}
@@ -486,7 +493,8 @@ def _fixture_quality(res, between, syn, backend, loads=()):
     for k, ld in enumerate(loads, 1):
         per_part.setdefault(res.assembly.index(ld.part), []).append(
             (ld.name or f"load {k}", ld.force, ld.moment, ld.at))
-    q = fixture_quality(res.assembly, between + [f.contact() for f in syn.fixels], detail=False,
+    elem = [c for e in getattr(syn, "elements", None) or [] for c in e.contacts()]
+    q = fixture_quality(res.assembly, between + [f.contact() for f in syn.fixels] + elem, detail=False,
                         loads=per_part or None, backend=backend)
     res.timings["quality"] = time.perf_counter() - t0
     return q

@@ -118,6 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--at", nargs=3, action=_AtAction, metavar=("X", "Y", "Z"),
                    help="point (mm) where the preceding --load acts (default its centre of mass)")
     f.add_argument("--fewest", action="store_true", help="fewest fixels (mixed-integer program)")
+    f.add_argument("--elements", nargs="+", default=None, metavar="KIND",
+                   help="fixture elements synthesis may use: point line plane (default point)")
     f.add_argument("--tip-radius", type=float, default=None, metavar="MM", help="fixel tip radius")
     f.add_argument("--clearance", type=float, default=None, metavar="MM",
                    help="free approach length along the face normal")
@@ -365,6 +367,7 @@ def _fixture(api, args) -> int:
         "forbid": args.forbid, "approach": args.approach, "mode": args.mode,
         "fewest": args.fewest, "tip_radius": args.tip_radius, "clearance": args.clearance,
         "disturbance": args.disturbance, "time_limit": args.time_limit, "quality": True,
+        "elements": args.elements,
     })
     if args.margin is not None:
         opts["margin"] = args.margin
@@ -388,6 +391,11 @@ def _fixture(api, args) -> int:
             words = describe_face(res.assembly, part, f.face)
             print(f"  fixel {k}: {part.label}.{f.face}{f' ({words})' if words else ''} at "
                   f"({f.point[0]:.2f}, {f.point[1]:.2f}, {f.point[2]:.2f}) mm, {f.force:.4g} N")
+        for k, e in enumerate(getattr(syn, "elements", None) or [], 1):
+            part = res.assembly.parts[e.part]
+            c = e.centre
+            print(f"  element E{k}: {e.kind} ({e.form}) on {part.label}.{e.face}, {len(e.points)} "
+                  f"points about ({c[0]:.2f}, {c[1]:.2f}, {c[2]:.2f}) mm, {e.force:.4g} N")
         if syn.rejected:
             print(f"  {len(syn.rejected)} candidate fixel(s) rejected (listed in the JSON as rejected_fixels)")
         if syn.verification is not None and syn.ok:

@@ -11,7 +11,7 @@ import FreeCAD as App
 import Part
 
 from ..core.errors import InputError
-from . import documents, objects
+from . import documents, element_markers, objects
 from .proxies import describe, lost_proxies
 from .objects import FixelProxy, FixtureProxy, MotionArrowProxy, RESULT_ROLE
 
@@ -87,6 +87,7 @@ def write_results(doc, run, *, label: str = "Fixture") -> object:
             ob.PinLength = pin_len
             ob.PinRadius = pin_r
             children.append(ob)
+        children += element_markers.add_element_markers(doc, run, pin_len, pin_r)
     st = res.stability
     if st.motion:
         for m in st.motion:

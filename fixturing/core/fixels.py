@@ -127,6 +127,11 @@ class SynthesisResult:
         When no fixture was found or it failed verification: the candidate
         fixels that were rejected (for diagnosis only; never shown as a
         fixture).  ``fixels`` is then empty.
+    elements : list of FixtureElement
+        Line and plane elements of the fixture (``fixture --elements``;
+        :mod:`fixturing.core.elements`); empty for point fixels only.
+    rejected_elements : list of FixtureElement
+        Elements of a fixture that failed (for diagnosis only).
     """
 
     ok: bool
@@ -144,6 +149,8 @@ class SynthesisResult:
     n_regions: int = 0
     n_samples: int = 0
     rejected: list[Fixel] = field(default_factory=list)
+    elements: list = field(default_factory=list)
+    rejected_elements: list = field(default_factory=list)
 
 
 @dataclass
@@ -184,6 +191,15 @@ class SynthesisSettings:
         With fixel friction: spacing (mm) of the candidate points in each
         convex region (0: a quarter of the region's longest extent); the
         corners, edge midpoints and centre are always candidates.
+    elements : tuple of str
+        Fixture element kinds synthesis may use: ``point``, ``line``,
+        ``plane`` (:mod:`fixturing.core.elements`); the default, point
+        fixels only, is the method above unchanged.
+    element_pieces : int
+        Pieces of each element's configuration range (seed 001: ten).
+    plane_form : str
+        Plane elements as a support ``plate`` on the whole region or as
+        three coplanar ``pins``.
     """
 
     mode: str = "robust"
@@ -197,6 +213,9 @@ class SynthesisSettings:
     margin: float = 0.0
     loads: tuple = ()
     grid_spacing: float = 0.0
+    elements: tuple = ("point",)
+    element_pieces: int = 10
+    plane_form: str = "plate"
 
     def __post_init__(self) -> None:
         if self.form not in FORMS:
@@ -211,6 +230,14 @@ class SynthesisSettings:
             raise InputError(f"disturbance must be between 0 and 10 (fraction of the weight), got {self.disturbance}")
         if not (self.grid_spacing >= 0):
             raise InputError(f"grid spacing must be a length >= 0 in mm, got {self.grid_spacing}")
+        if tuple(self.elements) != ("point",):
+            from .elements import check_kinds
+
+            self.elements = check_kinds(self.elements)
+        if not (isinstance(self.element_pieces, int) and self.element_pieces >= 1):
+            raise InputError(f"element pieces must be a whole number >= 1, got {self.element_pieces!r}")
+        if self.plane_form not in ("plate", "pins"):
+            raise InputError(f"plane element form must be plate or pins, got {self.plane_form!r}")
 
 
 __all__ = ["FORMS", "MODES", "Fixel", "SynthesisResult", "SynthesisSettings", "Verification"]

@@ -75,6 +75,10 @@ def synthesize(
         raise InputError("no face is open for fixels (" + "; ".join(reasons) + ")")
     problem = fixel_lp.fixel_problem(assembly, contacts, candidates, tol, settings, backend)
     problem.progress = progress
+    if tuple(settings.elements) != ("point",):
+        from .elements import synthesize_elements
+
+        return synthesize_elements(problem, settings, t_start)
     if settings.fewest and problem.cases:
         return _fewest_else_lp(problem, settings, t_start)
     seq = fixel_lp.lp_sequence(problem, settings, shared=settings.shared_cases)

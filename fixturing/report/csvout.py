@@ -14,6 +14,9 @@ from ..core.pipeline import AnalysisResult
 
 FIXEL_COLUMNS = ("index", "part", "label", "face", "x_mm", "y_mm", "z_mm",
                  "nx", "ny", "nz", "force_N", "region")
+#: Added after FIXEL_COLUMNS when the fixture has line or plane elements:
+#: the element (``E1``...; empty for a point fixel) and its kind and form.
+ELEMENT_COLUMNS = ("element", "kind")
 CONTACT_COLUMNS = ("contact", "part_a", "part_b", "kind", "face_a", "face_b", "point",
                    "x", "y", "z", "nx", "ny", "nz", "force_N")
 
@@ -51,16 +54,28 @@ def write_fixels_csv(path: str | Path, syn, assembly: Assembly) -> Path:
     ``part`` (name), ``label``, ``face``, ``x_mm, y_mm, z_mm`` (contact
     point), ``nx, ny, nz`` (unit force direction, into the part),
     ``force_N`` (gravity load case) and ``region`` (candidate region index,
-    -1 for a point sampled on a curved face).
+    -1 for a point sampled on a curved face).  With line or plane elements
+    (``fixture --elements``) each element's contact points follow, one row
+    each with its point force, and the columns ``element`` and ``kind``
+    are added.
     """
+    elements = list(getattr(syn, "elements", None) or [])
     path, fh = _open(path)
     with fh:
         w = csv.writer(fh)
-        w.writerow(FIXEL_COLUMNS)
+        w.writerow(FIXEL_COLUMNS + (ELEMENT_COLUMNS if elements else ()))
         for k, f in enumerate(syn.fixels, start=1):
             part = assembly.parts[f.part]
             w.writerow([k, part.name, part.label, f.face, *map(_f, f.point), *map(_f, f.normal),
-                        _f(f.force), int(f.region)])
+                        _f(f.force), int(f.region)] + (["", "point"] if elements else []))
+        k = len(syn.fixels)
+        for m, e in enumerate(elements, start=1):
+            # Line and plane elements: one row per contact point, its force in the gravity case.
+            part = assembly.parts[e.part]
+            for p, n, fp in zip(e.points, e.normals, e.point_forces):
+                k += 1
+                w.writerow([k, part.name, part.label, e.face, *map(_f, p), *map(_f, n), _f(fp),
+                            int(e.region), f"E{m}", f"{e.kind} ({e.form})"])
     return path
 
 

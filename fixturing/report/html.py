@@ -429,6 +429,19 @@ def _fixels_section(res: AnalysisResult, syn) -> str:
                      table_id="fixels", numeric=(0, 4, 5, 6), foot=foot))
 
 
+def _elements_section(res: AnalysisResult, syn) -> str:
+    parts = res.assembly.parts
+    rows = [(f"E{k}", parts[e.part].label, e.face, f"{e.kind} ({e.form})", len(e.points),
+             _vec(e.centre), _vec(e.normal, ".4f"), format_force(e.force))
+            for k, e in enumerate(syn.elements, start=1)]
+    return ("<h2>Line and plane elements</h2>"
+            '<p class="note">Locator bars and V-blocks (line elements), support plates and three '
+            "coplanar pins (plane elements); the centre and mean normal of each element's contact "
+            "points, and its total force in the gravity load case.</p>"
+            + _table(("#", "part", "face", "element", "points", "centre mm", "normal", "force N"),
+                     rows, table_id="elements", numeric=(4, 5, 6, 7)))
+
+
 def _verification_section(syn) -> str:
     ver = syn.verification
     if ver is None:
@@ -572,6 +585,8 @@ def write_html(
             _pictures_html(before, syn, pictures, extra_pictures)]
     if syn is not None:
         body.append(_fixels_section(before, syn))
+        if getattr(syn, "elements", None):
+            body.append(_elements_section(before, syn))
     if quality is not None:
         from .quality_html import quality_rows, quality_section
 

@@ -246,6 +246,12 @@ def fixture_dict(before: AnalysisResult, syn, settings: dict | None = None) -> d
         },
         "settings": settings or {},
     })
+    if getattr(syn, "elements", None) or getattr(syn, "rejected_elements", None) \
+            or (settings or {}).get("elements"):
+        from ..core.elements import element_dict
+
+        data["elements"] = [element_dict(before.assembly, e) for e in syn.elements]
+        data["rejected_elements"] = [element_dict(before.assembly, e) for e in syn.rejected_elements]
     data["verdict_after"] = ver.verdict if ver is not None else None
     return data
 

@@ -1,0 +1,102 @@
+"""``fixture --elements``: line and plane elements through FreeCAD, their markers and outputs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fixturing.cad import import_freecad
+
+FreeCAD = import_freecad()
+
+import Part  # noqa: E402
+from FreeCAD import Placement, Rotation, Vector  # noqa: E402
+
+import fixturing.api as fx  # noqa: E402
+from fixturing.cad import results  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+G = 9.80665
+
+
+def _box_on_table(doc):
+    table = doc.addObject("Part::Box", "Table")
+    table.Length, table.Width, table.Height = 200, 200, 10
+    table.Placement = Placement(Vector(-50, -50, -10), Rotation())
+    table.addProperty("App::PropertyBool", "Fixed", "Fixturing", "Part does not move")
+    table.Fixed = True
+    box = doc.addObject("Part::Box", "Block")
+    box.Length, box.Width, box.Height = 40, 30, 20
+    box.addProperty("App::PropertyFloat", "Mass")
+    box.Mass = 1.0
+    roller = doc.addObject("Part::Cylinder", "Roller")
+    roller.Radius, roller.Height = 5, 30
+    roller.Placement = Placement(Vector(80, 0, 20), Rotation(Vector(1, 0, 0), -90))
+    roller.addProperty("App::PropertyFloat", "Mass")
+    roller.Mass = 0.5
+    doc.recompute()
+    return table, box, roller
+
+
+def test_elements_become_markers_in_the_model(doc):
+    _box_on_table(doc)
+    run = fx.fixture_path(doc, mode="gravity", elements=["line", "plane"], forbid=["Table"],
+                          clearance=10)
+    syn = run.synthesis
+    assert syn.ok, syn.message
+    forms = {run.analysis.assembly.parts[e.part].label: e.form for e in syn.elements}
+    assert forms.get("Roller") == "v-block"
+    grp = results.write_results(doc, run)
+    markers = [o for o in grp.Group if o.Name.startswith("Element")]
+    assert len(markers) == len(syn.elements)
+    for ob, e in zip(markers, syn.elements):
+        assert ob.Shape.isValid() and ob.Shape.Volume > 0
+        assert ob.Kind == e.kind and ob.Form == e.form and ob.Force == pytest.approx(e.force)
+        part_obj = doc.getObject(run.analysis.assembly.parts[e.part].object_name)
+        # The marker touches the part at its contact points and lies outside it.
+        for p in e.points:
+            v = Vector(*p)
+            assert ob.Shape.distToShape(Part.Vertex(v))[0] < 1e-3
+        common = ob.Shape.common(part_obj.Shape)
+        assert common.Volume < 1e-6 * part_obj.Shape.Volume
+    # A second analysis of the document ignores the markers (they are results).
+    again = fx.analyze_path(doc)
+    assert len(again.analysis.assembly.parts) == 3
+
+
+def test_cli_writes_elements_to_json_csv_and_html(doc, tmp_path):
+    _box_on_table(doc)
+    src = tmp_path / "blocks.FCStd"
+    doc.saveAs(str(src))
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "fixturing", "fixture", str(src), "--mode", "gravity",
+                           "--elements", "line", "plane", "--forbid", "Table", "--clearance", "10",
+                           "--json", str(out / "r.json"), "--csv", str(out / "r.csv"),
+                           "--report", str(out / "r.html"), "--save", str(out / "fx.FCStd")],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "element E1:" in proc.stdout
+    data = json.loads((out / "r.json").read_text())
+    assert data["settings"]["elements"] == ["line", "plane"]
+    els = data["elements"]
+    assert els and {e["kind"] for e in els} <= {"line", "plane"}
+    # Gravity case: the block stands on the table; the elements carry the
+    # roller's weight (0.5 kg), vertical forces balance.
+    up = sum(np.asarray(e["point_forces_N"]) @ np.asarray(e["normals"])[:, 2] for e in els)
+    up += sum(f["force_N"] * f["normal"][2] for f in data["fixels"])
+    assert up == pytest.approx(0.5 * G, rel=1e-6)
+    rows = list(csv.DictReader((out / "r.csv").open()))
+    assert len(rows) == len(data["fixels"]) + sum(len(e["points_mm"]) for e in els)
+    assert {r["kind"] for r in rows} >= {"line (v-block)"}
+    html = (out / "r.html").read_text()
+    assert 'id="elements"' in html and "v-block" in html
+    bad = subprocess.run([sys.executable, "-m", "fixturing", "fixture", str(src), "--elements", "wedge"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert bad.returncode == 2 and "wedge" in bad.stdout + bad.stderr
+    assert "Traceback" not in bad.stdout + bad.stderr

@@ -1,7 +1,8 @@
 """``python -m fixturing closure``: is each part held against any load?
 
-Reads the document (or STEP file), takes the fixels from a fixture run's
-JSON (``--fixels``) or from the document's own Fixture group, and reports
+Reads the document (or STEP file), takes the fixels (and the contact
+points of line and plane elements) from a fixture run's JSON (``--fixels``)
+or from the document's own Fixture group, and reports
 per part form/force closure, the Ferrari-Canny epsilons and the gravity
 margins (:mod:`fixturing.core.fixture_quality`).
 """
@@ -55,6 +56,18 @@ def fixels_from_json(path, assembly: Assembly) -> list[Contact]:
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"--fixels {os.fspath(path)}: fixel {k} is not usable ({exc})") from None
         out.append(Contact(part, -1, point[None, :], normal, "fixel", str(f.get("face", "")), ""))
+    for k, e in enumerate(data.get("elements") or [], 1):
+        # Line and plane elements (fixture --elements): every contact point.
+        try:
+            part = assembly.index(str(e["part"]))
+            pts = np.asarray(e["points_mm"], dtype=float).reshape(-1, 3)
+            nrm = np.asarray(e["normals"], dtype=float).reshape(-1, 3)
+            if len(pts) != len(nrm) or not len(pts):
+                raise ValueError("points and normals differ")
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"--fixels {os.fspath(path)}: element {k} is not usable ({exc})") from None
+        out += [Contact(part, -1, p[None, :], n, "fixel", str(e.get("face", "")), str(e.get("form", "")))
+                for p, n in zip(pts, nrm)]
     return out
 
 
@@ -72,6 +85,9 @@ def fixels_from_document(path, assembly: Assembly) -> list[Contact]:
         out = []
         for grp in find_results(doc):
             for ob in grp.Group:
+                if all(hasattr(ob, a) for a in ("PartName", "Points", "Normals")):
+                    out += _element_contacts(ob, assembly)
+                    continue
                 if not all(hasattr(ob, a) for a in ("PartName", "Point", "Normal")):
                     continue
                 try:
@@ -84,6 +100,17 @@ def fixels_from_document(path, assembly: Assembly) -> list[Contact]:
         return out
     finally:
         App.closeDocument(doc.Name)
+
+
+def _element_contacts(ob, assembly: Assembly) -> list[Contact]:
+    """The contact points of a line or plane element's marker (``cad/element_markers.py``)."""
+    try:
+        part = assembly.index(ob.PartName)
+    except InputError:
+        raise InputError(f"{ob.Label}: its part {ob.PartName!r} is not in the document") from None
+    return [Contact(part, -1, np.array([[p.x, p.y, p.z]]), np.array([n.x, n.y, n.z]), "fixel",
+                    str(getattr(ob, "Face", "")), str(getattr(ob, "Form", "")))
+            for p, n in zip(ob.Points, ob.Normals)]
 
 
 def _hidden_ok(App) -> bool:

@@ -10,10 +10,11 @@ element and lying outside the part against its contact points:
 * support plate: the candidate region as a plate against the face;
 * three coplanar pins: three pins like the fixels'.
 
-The features carry no Python proxy (nothing to restore in a saved file);
-``Role`` marks them as results so that the document reader skips them, and
-``PartName``, ``Face``, ``Kind``, ``Form``, ``Force``, ``Points`` and
-``Normals`` describe the element.
+The features carry no Python proxy (nothing to restore in a saved file).
+``PartName`` with ``PinLength`` marks them as results, like the pins, so
+that the document reader skips them; ``Face``, ``Kind``, ``Form``,
+``Force``, ``Points`` and ``Normals`` describe the element (``closure``
+reads them back).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import numpy as np
 import FreeCAD as App
 import Part
 
-from .objects import RESULT_ROLE, pin_shape
+from .objects import pin_shape
 
 
 def _v(p) -> App.Vector:
@@ -109,7 +110,6 @@ def add_element_markers(doc, run, pin_length: float, pin_radius: float) -> list:
         part = run.analysis.assembly.parts[e.part]
         ob = doc.addObject("Part::Feature", f"Element{k:03d}")
         for prop, kind, doc_text in (
-            ("Role", "App::PropertyString", "Marks the workbench's results"),
             ("PartName", "App::PropertyString", "Part the element holds"),
             ("Face", "App::PropertyString", "Face of the part it touches"),
             ("Kind", "App::PropertyString", "line or plane element"),
@@ -117,9 +117,10 @@ def add_element_markers(doc, run, pin_length: float, pin_radius: float) -> list:
             ("Force", "App::PropertyFloat", "Total force (N) in the gravity load case"),
             ("Points", "App::PropertyVectorList", "Contact points (mm)"),
             ("Normals", "App::PropertyVectorList", "Force directions into the part"),
+            ("PinLength", "App::PropertyFloat", "Fixel pin length (mm) the marker is drawn from"),
         ):
             ob.addProperty(kind, prop, "Element", doc_text)
-        ob.Role = RESULT_ROLE
+        ob.PinLength = float(pin_length)
         ob.PartName = part.name
         ob.Face = e.face
         ob.Kind = e.kind

@@ -65,9 +65,16 @@ def test_elements_become_markers_in_the_model(doc):
             assert ob.Shape.distToShape(Part.Vertex(v))[0] < 1e-3
         common = ob.Shape.common(part_obj.Shape)
         assert common.Volume < 1e-6 * part_obj.Shape.Volume
-    # A second analysis of the document ignores the markers (they are results).
+    # A second analysis of the document ignores the markers (they are results),
+    # and a new result replaces them.
     again = fx.analyze_path(doc)
     assert len(again.analysis.assembly.parts) == 3
+    grp2 = results.write_results(doc, run)
+    assert len(results.find_results(doc)) == 1
+    assert len([o for o in doc.Objects if o.Name.startswith("Element")]) == len(syn.elements)
+    n_children = len(grp2.Group)
+    assert results.clear_results(doc) == n_children + 1
+    assert not [o for o in doc.Objects if o.Name.startswith("Element")]
 
 
 def test_cli_writes_elements_to_json_csv_and_html(doc, tmp_path):
@@ -100,3 +107,34 @@ def test_cli_writes_elements_to_json_csv_and_html(doc, tmp_path):
                          cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert bad.returncode == 2 and "wedge" in bad.stdout + bad.stderr
     assert "Traceback" not in bad.stdout + bad.stderr
+
+
+def test_closure_reads_elements_from_the_json_and_the_saved_document(doc, tmp_path):
+    """A box held by elements alone (immobilise mode): closure finds it in form
+    closure from the run's JSON and from the markers of the saved copy."""
+    base = doc.addObject("Part::Box", "Base")  # fixed, apart from the block
+    base.Placement = Placement(Vector(200, 0, 0), Rotation())
+    base.addProperty("App::PropertyBool", "Fixed", "Fixturing", "Part does not move")
+    base.Fixed = True
+    box = doc.addObject("Part::Box", "Block")
+    box.Length, box.Width, box.Height = 40, 30, 20
+    doc.recompute()
+    src = tmp_path / "block.FCStd"
+    doc.saveAs(str(src))
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "fixturing", "fixture", str(src), "--mode", "immobilise",
+                           "--elements", "line", "plane", "--forbid", "Base", "--json", str(out / "r.json"),
+                           "--save", str(out / "fx.FCStd")],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    data = json.loads((out / "r.json").read_text())
+    assert data["elements"] and not data["fixels"]
+    for extra in (["--fixels", str(out / "r.json")], []):
+        target = src if extra else out / "fx.FCStd"
+        cl = subprocess.run([sys.executable, "-m", "fixturing", "closure", str(target), *extra,
+                             "--json", str(out / "c.json")],
+                            cwd=ROOT, capture_output=True, text=True, timeout=600)
+        assert cl.returncode == 0, cl.stdout + cl.stderr
+        q = json.loads((out / "c.json").read_text())
+        assert q["fixel_count"] == sum(len(e["points_mm"]) for e in data["elements"])
+        assert q["parts"]["Block"]["closure"] is True, q["parts"]["Block"]

@@ -237,7 +237,7 @@ def element_pairs(assembly: Assembly, candidates: CandidateSet, kinds=("line", "
         for (p, face), smps in by_face.items():
             cf = assembly.parts[p].face_by_name(face)
             if isinstance(cf, CurvedFace) and cf.kind == "cylinder" and cf.axis_dir is not None:
-                pair = _vblock_pair(p, cf, smps, pieces)
+                pair = _vblock_pair(p, cf, smps, pieces, assembly.gravity)
                 if pair is not None:
                     out.append(pair)
     return out
@@ -323,7 +323,7 @@ def _bar_pairs(reg: Region, k: int, pieces: int, gap: float) -> list[ElementPair
     return out
 
 
-def _vblock_pair(p: int, cf: CurvedFace, samples, pieces: int) -> ElementPair | None:
+def _vblock_pair(p: int, cf: CurvedFace, samples, pieces: int, gravity=None) -> ElementPair | None:
     """A V-block on a cylinder: its bisector over the open arc of the face."""
     a = cf.axis_dir
     e1 = np.cross(a, [1.0, 0.0, 0.0])
@@ -342,7 +342,11 @@ def _vblock_pair(p: int, cf: CurvedFace, samples, pieces: int) -> ElementPair | 
     gaps = np.diff(np.r_[ang, ang[0] + 2 * np.pi])
     open_all = bool(np.all(gaps <= 1.5 * step))
     if open_all:
-        start, span = 0.0, 2 * np.pi
+        # A free circle: the first configuration straight below the axis (a
+        # block from below carries the weight), the others evenly round.
+        down = np.asarray(gravity, float) if gravity is not None else -e2
+        start = float(np.arctan2(down @ e2, down @ e1)) if np.linalg.norm(np.cross(down, a)) > 1e-9 else 0.0
+        span = 2 * np.pi
         thetas = start + span * np.arange(pieces + 1) / (pieces + 1)  # no repeated end on a full circle
     else:
         # The longest run of open angles: from the sample after the largest gap.

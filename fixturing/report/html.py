@@ -198,7 +198,11 @@ def _default_pictures(before: AnalysisResult, syn) -> tuple[list[str], str]:
     between = [c for c in before.contacts if c.b >= 0]
     if syn is not None and syn.fixels:
         cap = f"{name}: {len(syn.fixels)} fixels ({syn.mode} mode), colour = force in the gravity case"
-        jobs.append((cap, {"fixels": syn.fixels, "contacts": between}))
+        jobs.append((cap, {"fixels": syn.fixels, "contacts": between,
+                           **({"elements": syn.elements} if getattr(syn, "elements", None) else {})}))
+    elif syn is not None and getattr(syn, "elements", None):
+        cap = f"{name}: {len(syn.elements)} line and plane elements ({syn.mode} mode)"
+        jobs.append((cap, {"elements": syn.elements, "contacts": between}))
     if before.verdict == UNSTABLE and before.stability.motion:
         jobs.append((f"{name} without fixture: fall-down motion",
                      {"motion": before.stability.motion, "contacts": between}))

@@ -303,6 +303,7 @@ def render_assembly(
     size_px: tuple[int, int] = (900, 700),
     crop_fixed: bool = True,
     dpi: int = 100,
+    elements: Iterable = (),
 ) -> Path:
     """Draw the assembly as a 3-D view and save it as a PNG file.
 
@@ -337,6 +338,10 @@ def render_assembly(
     dpi : int
         Resolution used to convert ``size_px`` into inches; does not change
         the pixel size.
+    elements : iterable of FixtureElement
+        Line and plane elements (:mod:`fixturing.core.elements`): plates
+        and pin triangles as filled polygons, bars and V-block contact
+        lines as thick lines, labelled E1, E2, ...
 
     Returns
     -------
@@ -369,13 +374,15 @@ def render_assembly(
     contacts = [c for c in contacts if c.b >= 0]
     parts = assembly.parts
     detailed = len(parts) <= MAX_DETAILED_PARTS
+    elements = list(elements)
     fixel_pts = np.array([f.point for f in fixels]).reshape(-1, 3)
+    fixture_pts = np.vstack([fixel_pts] + [np.asarray(e.points) for e in elements])
 
     notes: list[str] = []
     if not parts:
         lo, hi = np.zeros(3), np.ones(3)
     elif crop_fixed:
-        lo, hi = _focus_box(assembly, fixel_pts)
+        lo, hi = _focus_box(assembly, fixture_pts)
     else:
         boxes = np.array([p.bbox for p in parts])
         lo, hi = boxes[:, :3].min(0), boxes[:, 3:].max(0)
@@ -438,7 +445,7 @@ def render_assembly(
     # Extent of what is drawn, for the limits and the equal aspect ratio.
     drawn = [np.vstack(fills)] if fills else []
     drawn += [np.vstack(lines)] if lines else []
-    drawn += [fixel_pts] if len(fixel_pts) else []
+    drawn += [fixture_pts] if len(fixture_pts) else []
     drawn += [np.array([parts[i].com for i in assembly.movable]).reshape(-1, 3)]
     allp = np.vstack(drawn) if any(len(d) for d in drawn) else np.vstack((lo, hi))
     dlo, dhi = allp.min(0), allp.max(0)
@@ -545,6 +552,9 @@ def render_assembly(
             handles.append(Line2D([], [], color=LOCATOR_GREY, lw=3, marker="o", ms=5, mec="black",
                                   label=f"locator, 0 N ({n_zero})"))
 
+    if elements:
+        _draw_elements(ax, elements, handles)
+
     if motion:
         base = np.array([parts[m.part].com for m in motion])
         vec = np.array([arrow_len * m.v / vmax for m in motion])
@@ -579,6 +589,40 @@ def render_assembly(
         fig.text(0.5, 0.965, heading, ha="center", va="center", fontsize=11)
     fig.savefig(path, format="png", dpi=dpi, facecolor="white")
     return path
+
+
+ELEMENT_COLORS = {"plane": "#1f77b4", "line": "#d62728"}
+
+
+def _draw_elements(ax, elements: list, handles: list) -> None:
+    """Plates and pin triangles as polygons, bars and V-block lines as thick lines."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
+
+    polys, segs = [], []
+    for e in elements:
+        if e.kind == "plane":
+            polys.append(np.asarray(e.points))
+        else:
+            pts = np.asarray(e.points)
+            segs += [pts[k:k + 2] for k in range(0, len(pts) - 1, 2)]
+    if polys:
+        _add_3d(ax, Poly3DCollection(polys, facecolors=ELEMENT_COLORS["plane"], alpha=0.55,
+                                     edgecolors="black", linewidths=0.6, zorder=4))
+        handles.append(Patch(facecolor=ELEMENT_COLORS["plane"], alpha=0.55, edgecolor="black",
+                             label=f"plane element ({len(polys)})"))
+    if segs:
+        _add_3d(ax, Line3DCollection(np.array(segs), colors=ELEMENT_COLORS["line"], linewidths=4.0,
+                                     zorder=5))
+        n_lines = sum(1 for e in elements if e.kind != "plane")
+        handles.append(Line2D([], [], color=ELEMENT_COLORS["line"], lw=4,
+                              label=f"line element ({n_lines})"))
+    if len(elements) <= 40:
+        for k, e in enumerate(elements, start=1):
+            q = np.asarray(e.points).mean(0)
+            ax.text(q[0], q[1], q[2], f"E{k}", fontsize=7, ha="center", va="center", zorder=6,
+                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75})
 
 
 def _short(text: str, n: int = 28) -> str:

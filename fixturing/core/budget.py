@@ -56,6 +56,11 @@ class Limits:
 
 
 _LIMITS: ContextVar[Limits] = ContextVar("fixturing_limits", default=Limits())
+#: The whole run's deadline (``time.perf_counter()`` value), or None.
+_RUN_END: ContextVar[float | None] = ContextVar("fixturing_run_end", default=None)
+#: Seconds a solve still gets once the run's deadline has passed (it then
+#: stops at once with a time-limit status).
+MIN_SOLVE_SECONDS = 0.01
 
 
 def current() -> Limits:
@@ -130,10 +135,45 @@ def solve_seconds(n_vars: int, nnz: int, *, quadratic: bool = False,
     """
     lim = current()
     base = requested if requested else (lim.solve if lim.solve else derived_seconds(n_vars, nnz))
+    left = remaining()
+    if left is not None:
+        base = min(base, max(left, MIN_SOLVE_SECONDS))
     if not quadratic:
         return float(base)
     qp = lim.qp if lim.qp else QP_FRACTION * derived_seconds(n_vars, nnz)
     return float(min(qp, base))
+
+
+@contextlib.contextmanager
+def run_deadline(seconds: float | None) -> Iterator[None]:
+    """Give the whole run inside the block ``seconds`` from now (None: no deadline).
+
+    Every solve's limit is cut to the time left (:func:`solve_seconds`), the
+    exact checks' budget too (:func:`exact_deadline`), and stages that loop
+    ask :func:`remaining`.  An enclosing deadline that ends sooner stays.
+
+    Parameters
+    ----------
+    seconds : float or None
+    """
+    if seconds is None:
+        yield
+        return
+    if not (seconds > 0):
+        raise ValueError(f"run time limit must be a positive number of seconds, got {seconds}")
+    end = time.perf_counter() + float(seconds)
+    outer = _RUN_END.get()
+    token = _RUN_END.set(end if outer is None else min(outer, end))
+    try:
+        yield
+    finally:
+        _RUN_END.reset(token)
+
+
+def remaining() -> float | None:
+    """Seconds left before the run's deadline (may be <= 0), or None without one."""
+    end = _RUN_END.get()
+    return None if end is None else end - time.perf_counter()
 
 
 class Deadline:
@@ -161,6 +201,9 @@ class Deadline:
 def exact_deadline(n_pairs: int) -> Deadline:
     """The budget of the exact checks of one analysis with ``n_pairs`` pairs to check."""
     lim = current()
-    if lim.exact:
-        return Deadline(lim.exact)
-    return Deadline(min(EXACT_MAX_SECONDS, EXACT_BASE_SECONDS + EXACT_SECONDS_PER_PAIR * n_pairs))
+    seconds = lim.exact if lim.exact else min(EXACT_MAX_SECONDS,
+                                              EXACT_BASE_SECONDS + EXACT_SECONDS_PER_PAIR * n_pairs)
+    left = remaining()
+    if left is not None:
+        seconds = min(seconds, max(left, 0.0))
+    return Deadline(seconds)

@@ -141,14 +141,22 @@ class FewestAnswer:
     fixels : list of Fixel or None
         None when the MIP found no solution (``result`` says why).
     mip_gap : float
+        Relative gap of ``fixels`` to the best lower bound known.
     solves : list of dict
     result : lp.LPResult
+    alternative : list of Fixel or None
+        The heuristic's fixels when the MIP found fewer (shown if the MIP's
+        answer fails verification).
+    alternative_gap : float
+        The gap of ``alternative``.
     """
 
     fixels: list[Fixel] | None
     mip_gap: float
     solves: list[dict]
     result: lp.LPResult
+    alternative: list[Fixel] | None = None
+    alternative_gap: float = float("nan")
 
 
 def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool = True) -> LPSequence:
@@ -257,6 +265,13 @@ class _SharedCases:
 def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: float) -> FewestAnswer:
     """Fewest fixels over the candidate regions for the one load case.
 
+    The plain LP's support, improved by re-weighted rounding and greedy
+    dropping, starts a MIP with per-region force bounds and a cut for every
+    part that needs a fixel of its own (:mod:`fixturing.core.fewest`).  The
+    MIP gets ``settings.time_limit`` or what is left of the run's deadline
+    (:func:`fixturing.core.budget.run_deadline`), whichever is shorter, less
+    a reserve for the verification.
+
     Parameters
     ----------
     problem : FixelProblem
@@ -264,22 +279,82 @@ def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: flo
     settings : SynthesisSettings
         ``time_limit`` and ``tie_break`` are used.
     big_m : float
-        A bound on any fixel force (scaled), e.g. from the plain LP.
+        A bound on any fixel force (scaled), e.g. from the plain LP; no
+        region's bound exceeds it (or ``20 * |g|_1`` if larger).
 
     Returns
     -------
     FewestAnswer
     """
+    import time
+
+    from . import budget, fewest
+
     notify(problem.progress, "synthesis", "fewest fixels")
+    t0 = time.perf_counter()
     (name, g), = problem.cases
     prob = _Problem(problem.assembly, problem.contacts, problem.candidates, [], settings.grid_spacing)
-    res, base, nr, sbase, ns = _solve_case(prob, g, settings, True, problem.backend, big_m)
-    solves = [_stat(name, res)]
-    if not res.ok:
-        return FewestAnswer(fixels=None, mip_gap=float("nan"), solves=solves, result=res)
-    fixels = _merge_new(_extract(prob, res.x, base, nr, sbase, ns, problem.tol.fixel_force), [],
-                        problem.tol)
-    return FewestAnswer(fixels=fixels, mip_gap=max(0.0, res.mip_gap), solves=solves, result=res)
+    c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns = _case_problem(prob, g, settings, False)
+    start = lp.solve(c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi, backend=problem.backend)
+    solves = [_stat(f"{name} (fewest: LP start)", start)]
+    if not start.ok:
+        return FewestAnswer(fixels=None, mip_gap=float("nan"), solves=solves, result=start)
+    model = fewest.unit_model(prob, c, A_eq, A_ub, b_ub, lo, hi, g, base, nr, sbase, ns)
+    left = budget.remaining()
+    own_end = t0 + settings.time_limit
+    end = own_end if left is None else min(own_end, time.perf_counter() + left)
+    # What the verification and the final force LP will need: a few times
+    # the plain LP's solve, at least a second (capped at a third of the limit).
+    reserve = min(max(1.0, 4.0 * start.seconds), settings.time_limit / 3.0)
+    t_h = time.perf_counter()
+    # The heuristic gets at most half of what is left; the MIP the rest.
+    h_end = time.perf_counter() + 0.5 * max(end - reserve - time.perf_counter(), 0.0)
+    heur = fewest.heuristic(model, start.x, problem.tol.fixel_force, problem.backend, h_end,
+                            check=lambda x: _no_mechanism(problem, prob, x, base, nr, sbase, ns))
+    needy = fewest.needy_parts(model, prob.wm.row_of_part, problem.backend)
+    loads = fewest.carried_loads(problem.assembly, problem.contacts, g, prob.wm.row_of_part)
+    one_m = max(20.0 * max(float(np.abs(g).sum()), 1.0), big_m)
+    bounds = fewest.unit_bounds(model, loads, heur, one_m)
+    solves.append({"lp": f"{name} (fewest: rounding and greedy)", "status": lp.OPTIMAL,
+                   "solver": start.solver, "seconds": time.perf_counter() - t_h, "iterations": 0,
+                   "mip_gap": 0.0, "variables": start.size.get("variables"), "rows": start.size.get("rows"),
+                   "nonzeros": start.size.get("nonzeros"), "integers": 0,
+                   "steps": " -> ".join(f"{k} {n}" for k, n in heur.history)})
+    n_cols = sbase + ns * prob.edges
+    tie_cols = np.arange(n_cols, n_cols + 2 * nr)
+    limit = end - reserve - time.perf_counter()
+
+    def fixels_of(x):
+        return _merge_new(_extract(prob, x, base, nr, sbase, ns, problem.tol.fixel_force), [],
+                          problem.tol)
+
+    h_fixels = fixels_of(heur.x)
+    h_obj = heur.objective
+    if limit > budget.MIN_SOLVE_SECONDS:
+        out = fewest.solve_fewest(model, heur, bounds, needy, tie_cols, limit, problem.backend)
+        solves.append({**_stat(name, out.result), **out.stats})
+        lower, res = out.lower, out.result
+        mip_fixels = None if out.x is None else fixels_of(out.x)
+        mip_gap = out.gap(fewest.mip_objective(model, out.x, out.units)) if out.x is not None else 0.0
+    else:
+        # No time left for the MIP: the heuristic's answer, the cuts' bound.
+        lower, res, mip_fixels, mip_gap = float(len(needy)), start, None, 0.0
+    h_gap = float(min(1.0, max(0.0, (h_obj - lower) / h_obj))) if h_obj > 0 else 0.0
+    if mip_fixels is None:
+        return FewestAnswer(fixels=h_fixels, mip_gap=h_gap, solves=solves, result=res)
+    return FewestAnswer(fixels=mip_fixels, mip_gap=mip_gap, solves=solves, result=res,
+                        alternative=h_fixels, alternative_gap=h_gap)
+
+
+def _no_mechanism(problem: FixelProblem, prob: _Problem, x: np.ndarray, base, nr, sbase, ns) -> bool:
+    """True when the fixels of ``x`` leave no non-level zero-work motion (as verification asks)."""
+    from .stability import nonlevel_zero_work
+
+    fixels = _merge_new(_extract(prob, x, base, nr, sbase, ns, problem.tol.fixel_force), [], problem.tol)
+    wm = fixture_wrench(problem.assembly, problem.contacts, fixels)
+    g = np.asarray(problem.assembly.gravity, float)
+    down = g / (np.linalg.norm(g) or 1.0)
+    return not nonlevel_zero_work(wm, down, problem.backend, tol=problem.tol)
 
 
 def fewest_joint(problem: FixelProblem, settings: SynthesisSettings, lp_fixels: list[Fixel],

@@ -258,6 +258,7 @@ def solve(
     iteration_limit: int | None = None,
     backend: str | None = None,
     hessian_diag: np.ndarray | None = None,
+    start: np.ndarray | None = None,
 ) -> LPResult:
     """Minimise ``c @ x (+ x @ diag(h) @ x / 2)`` subject to linear constraints and bounds.
 
@@ -286,6 +287,9 @@ def solve(
     hessian_diag : (n,) array, optional
         Diagonal of a convex quadratic term (HiGHS QP).  Only highspy solves
         it; with the SciPy backend the term is dropped and the LP is solved.
+    start : (n,) array, optional
+        A feasible point of a MIP handed to HiGHS as its first incumbent
+        (highspy only; SciPy's ``milp`` takes none and ignores it).
 
     Returns
     -------
@@ -325,7 +329,7 @@ def solve(
     if use == "highspy":
         if highspy is None:
             raise ImportError("highspy is not installed")
-        res = _solve_highspy(problem, limit, iteration_limit, hessian_diag)
+        res = _solve_highspy(problem, limit, iteration_limit, hessian_diag, start)
     else:
         res = _solve_scipy(problem, limit, iteration_limit)
     res.seconds = time.perf_counter() - t0
@@ -372,7 +376,8 @@ class _Problem:
         return True
 
 
-def _solve_highspy(p: _Problem, time_limit, iteration_limit, hessian_diag=None) -> LPResult:
+def _solve_highspy(p: _Problem, time_limit, iteration_limit, hessian_diag=None,
+                   start=None) -> LPResult:
     h = _new_highs()
     inf = highspy.kHighsInf
     A = p.A
@@ -409,8 +414,13 @@ def _solve_highspy(p: _Problem, time_limit, iteration_limit, hessian_diag=None) 
     if hessian_diag is not None and not is_mip:
         hd = np.asarray(hessian_diag, dtype=float)
         nz = np.nonzero(hd)[0].astype(np.int32)
-        start = np.searchsorted(nz, np.arange(len(p.c) + 1)).astype(np.int32)
-        h.passHessian(len(p.c), len(nz), highspy.HessianFormat.kTriangular, start, nz, hd[nz])
+        hstart = np.searchsorted(nz, np.arange(len(p.c) + 1)).astype(np.int32)
+        h.passHessian(len(p.c), len(nz), highspy.HessianFormat.kTriangular, hstart, nz, hd[nz])
+    if start is not None and is_mip:
+        sol = highspy.HighsSolution()
+        sol.col_value = np.asarray(start, dtype=float).tolist()
+        sol.value_valid = True
+        h.setSolution(sol)
     h.run()
     model_status = h.getModelStatus()
     status = _highs_table().get(model_status, ERROR)

@@ -132,6 +132,15 @@ def _fewest_else_lp(problem: FixelProblem, settings: SynthesisSettings, t_start:
                      lp_fixel_count=lp_count, mip_gap=answer.mip_gap)
     if result.ok:
         return result
+    if answer.alternative is not None:
+        # The MIP's answer (which knows only equilibrium) failed: the
+        # heuristic's, which was checked for mechanisms on the way.
+        alt = _finish(problem, settings, answer.alternative, mip_solves, t_start,
+                      lp_fixel_count=lp_count, mip_gap=answer.alternative_gap)
+        if alt.ok:
+            note = (f" (fewest: the mixed-integer answer with {len(result.rejected)} fixels failed "
+                    "verification; showing the rounding heuristic's)")
+            return replace(alt, message=alt.message + note, rejected=result.rejected)
     fallback, solves = lp_fixture()
     if not fallback.ok:
         return result

@@ -18,7 +18,7 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from . import lp
+from . import budget, lp
 
 
 class SharedMatrixLP:
@@ -85,8 +85,10 @@ class SharedMatrixLP:
             idx = np.arange(self.n_eq, dtype=np.int32)
             self._h.changeRowsBounds(self.n_eq, idx, b_eq, b_eq)
         limit = lp._effective_time_limit(self.time_limit)
-        if limit is not None:
-            self._h.setOptionValue("time_limit", float(limit))
+        # The same limit a fresh solve would get (and never past the run's deadline).
+        nnz = int(self.A_eq.nnz + (0 if self.A_ub is None else self.A_ub.nnz))
+        limit = budget.solve_seconds(len(self.c), nnz, requested=limit)
+        self._h.setOptionValue("time_limit", float(limit))
         res = self._run()
         res.seconds = time.perf_counter() - t0
         n_ub = 0 if self.A_ub is None else self.A_ub.shape[0]

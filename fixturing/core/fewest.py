@@ -1,0 +1,429 @@
+"""Fewest fixels for one load case: heuristic start, tight bounds, cuts, MIP.
+
+The fewest-fixel problem picks a subset of the candidate units (regions,
+and samples on curved faces) whose fixels hold the load case.  With one
+big-M on every unit's force, the LP relaxation is weak (``z = c / M``), and
+at a thousand regions HiGHS stops at its time limit with a gap near 1.
+This module makes the problem easier in four ways:
+
+1. **Start.**  The plain fixel LP's support (the verified LP fixture) is
+   improved by iteratively re-weighted L1 rounding (costs ``1 / (c + delta)``,
+   Candes, Wakin & Boyd 2008) and then by a greedy pass that drops units one
+   at a time while the LP over the remaining units stays feasible.  The best
+   support is handed to HiGHS as its first incumbent, so the MIP never
+   answers with more fixels than the LP.
+2. **Per-unit bounds.**  A unit's force is bounded by a multiple of the
+   load its part carries (its own weight and that of the parts resting on
+   it, transitively), instead of one bound for all; never below 1.5 times
+   the force any heuristic solution puts there.
+3. **Cuts.**  A part that cannot stand even when all its neighbours are
+   held rigidly needs a fixel of its own: ``sum z >= 1`` over its units.
+   These rows are valid for every fixture and lift the MIP's lower bound
+   to the number of such parts.
+4. **Deadline.**  The MIP gets what is left of the time limit; when none is
+   left, the heuristic's answer stands.
+
+The bounds restrict the search to fixtures whose fixel forces stay within
+them (the gap is relative to that problem); the answer is verified
+independently like every other answer (:mod:`fixturing.core.verification`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import lp
+
+#: A unit's force bound: this many times the scaled load its part carries.
+LOAD_FACTOR = 20.0
+#: ... and never below this many times its force in a heuristic solution.
+START_FACTOR = 1.5
+#: Re-weighted L1 rounds (each one warm-started LP).
+REWEIGHT_ROUNDS = 4
+#: ``delta`` of the re-weighting, relative to the largest unit force.
+REWEIGHT_DELTA = 1e-2
+#: Cost of a unit's force in the MIP objective (binaries cost 1).
+FORCE_COST = 1e-3
+#: Up-component of a contact normal above which one part rests on the other.
+RESTS_COS = 0.5
+#: Above this many parts the carried loads are not computed (one bound for all).
+MAX_PARTS_FOR_LOADS = 4000
+
+
+@dataclass
+class FewestModel:
+    """The fixel LP of one load case in the unit form the MIP works on.
+
+    Attributes
+    ----------
+    c, A_eq, b_eq, A_ub, b_ub, lo, hi
+        The plain fixel LP (cost 1 on forces, the tie-break on its extra
+        variables).
+    force_cols : list of ndarray
+        Columns of each unit's force (one for a region, the cone edges of
+        a sample).
+    unit_part : ndarray
+        Part index of each unit.
+    n_contact : int
+        Columns of the contacts between parts (the first ones).
+    unit_cols : list of ndarray
+        Every column of each unit (force, plane moments, tie-break).
+    """
+
+    c: np.ndarray
+    A_eq: sp.csc_matrix
+    b_eq: np.ndarray
+    A_ub: sp.csr_matrix
+    b_ub: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    force_cols: list
+    unit_part: np.ndarray
+    n_contact: int
+    unit_cols: list = field(default_factory=list)
+    unit_of_col: np.ndarray = field(default=None)
+
+    def __post_init__(self):
+        self.unit_of_col = np.full(len(self.c), -1, dtype=np.int64)
+        for k, cols in enumerate(self.force_cols):
+            self.unit_of_col[cols] = k
+        if not self.unit_cols:
+            self.unit_cols = list(self.force_cols)
+
+    @property
+    def n_units(self) -> int:
+        return len(self.force_cols)
+
+    def unit_forces(self, x: np.ndarray) -> np.ndarray:
+        """Each unit's total force in a solution ``x``."""
+        mine = self.unit_of_col >= 0
+        return np.bincount(self.unit_of_col[mine], weights=np.maximum(x[mine], 0.0),
+                           minlength=self.n_units)
+
+    def support(self, x: np.ndarray, threshold: float) -> np.ndarray:
+        """Units whose force exceeds ``threshold`` times the largest one."""
+        f = self.unit_forces(x)
+        return np.flatnonzero(f > threshold * max(float(f.max(initial=0.0)), 1e-300))
+
+    def restricted(self, units: np.ndarray, time_limit: float | None, backend) -> lp.LPResult:
+        """The LP with only ``units`` open for fixels, solved on their columns only.
+
+        A closed unit's columns (force, plane moments, tie-break) go, with
+        the inequality rows that touch them (its half-planes and tie-break
+        rows, which involve no other unit).  The result's ``x`` is expanded
+        to the full column layout (zeros for the closed units).
+        """
+        closed_unit = np.ones(self.n_units, bool)
+        closed_unit[np.asarray(units, int)] = False
+        drop = np.zeros(len(self.c), bool)
+        for k in np.flatnonzero(closed_unit):
+            drop[self.unit_cols[k]] = True
+        keep = np.flatnonzero(~drop)
+        touched = np.asarray(abs(self.A_ub[:, np.flatnonzero(drop)]).sum(1)).ravel() > 0
+        rows = np.flatnonzero(~touched)
+        res = lp.solve(self.c[keep], A_eq=self.A_eq[:, keep], b_eq=self.b_eq,
+                       A_ub=self.A_ub[rows][:, keep], b_ub=self.b_ub[rows], lb=self.lo[keep],
+                       ub=self.hi[keep], time_limit=time_limit, backend=backend)
+        if res.x is not None:
+            x = np.zeros(len(self.c))
+            x[keep] = res.x
+            res.x = x
+        return res
+
+
+def unit_model(prob, c, A_eq, A_ub, b_ub, lo, hi, g, base, nr, sbase, ns) -> FewestModel:
+    """The :class:`FewestModel` of a fixel LP from :func:`fixturing.core.fixel_lp._case_problem`."""
+    ke = prob.edges
+    n_cols = sbase + ns * ke
+    force_cols = [np.array([base + k]) for k in range(nr)]
+    force_cols += [sbase + k * ke + np.arange(ke) for k in range(ns)]
+    # Regions: c, ds, dt and the two tie-break variables (see _case_problem).
+    unit_cols = [np.array([base + k, base + nr + k, base + 2 * nr + k, n_cols + 2 * k, n_cols + 2 * k + 1])
+                 for k in range(nr)]
+    unit_cols += [sbase + k * ke + np.arange(ke) for k in range(ns)]
+    parts = [reg.part for reg in prob.regions] + [smp.part for smp in prob.samples]
+    return FewestModel(c=np.asarray(c, float), A_eq=sp.csc_matrix(A_eq), b_eq=-np.asarray(g, float),
+                       A_ub=sp.csr_matrix(A_ub), b_ub=np.asarray(b_ub, float), lo=lo, hi=hi,
+                       force_cols=force_cols, unit_part=np.array(parts, dtype=np.int64),
+                       n_contact=prob.wm.n_columns, unit_cols=unit_cols)
+
+
+def needy_parts(model: FewestModel, row_of_part: dict, backend) -> list[int]:
+    """Parts that cannot be held by their contacts alone, every neighbour held rigidly.
+
+    Each such part needs a fixel of its own in every fixture.
+    """
+    A = model.A_eq.tocsr()
+    W = A[:, :model.n_contact].tocsc()
+    out = []
+    for p, r0 in row_of_part.items():
+        rows = np.arange(r0, r0 + 6)
+        sub = W[rows]
+        cols = np.flatnonzero(np.diff(sub.tocsc().indptr) > 0)
+        b = model.b_eq[rows]
+        if not len(cols):
+            if np.any(np.abs(b) > 0):
+                out.append(p)
+            continue
+        res = lp.solve(np.zeros(len(cols)), A_eq=sub[:, cols], b_eq=b,
+                       lb=model.lo[cols], ub=model.hi[cols], backend=backend)
+        if res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED:
+            out.append(p)
+    return out
+
+
+def carried_loads(assembly, contacts, g: np.ndarray, row_of_part: dict) -> dict:
+    """Scaled load each movable part carries: its own and that of the parts resting on it.
+
+    ``q`` rests on ``p`` when a contact's normal into ``q`` points up
+    (against gravity) by more than :data:`RESTS_COS`.  The closure is
+    transitive, so the bottom of a tower carries the whole tower.
+    """
+    own = {p: float(np.abs(g[r0:r0 + 6]).sum()) for p, r0 in row_of_part.items()}
+    gn = np.asarray(assembly.gravity, float)
+    up = -gn / (np.linalg.norm(gn) or 1.0)
+    movable = list(row_of_part)
+    if len(movable) > MAX_PARTS_FOR_LOADS:
+        total = sum(own.values())
+        return {p: total for p in movable}
+    above: dict[int, set] = {p: set() for p in movable}
+    for ct in contacts:
+        a, b = ct.a, ct.b
+        if a not in above or b not in above:
+            continue
+        d = float(ct.normal @ up)
+        if d > RESTS_COS:        # normal into a points up: a rests on b
+            above[b].add(a)
+        elif d < -RESTS_COS:
+            above[a].add(b)
+    height = {p: float(np.asarray(assembly.parts[p].com) @ up) for p in movable}
+    closure: dict[int, set] = {}
+    for p in sorted(movable, key=lambda q: -height[q]):
+        s = {p}
+        for q in above[p]:
+            s |= closure.get(q, {q})
+        closure[p] = s
+    return {p: sum(own[q] for q in closure[p]) for p in movable}
+
+
+@dataclass
+class Heuristic:
+    """The best support found before the MIP."""
+
+    units: np.ndarray
+    x: np.ndarray
+    objective: float
+    history: list = field(default_factory=list)
+    peak_force: np.ndarray | None = None
+
+
+def mip_objective(model: FewestModel, x: np.ndarray, units: np.ndarray) -> float:
+    """The MIP's objective of a solution: count plus the small force cost."""
+    return float(len(units) + FORCE_COST * model.unit_forces(x).sum())
+
+
+def heuristic(model: FewestModel, x_lp: np.ndarray, threshold: float, backend,
+              deadline: float | None, check=None) -> Heuristic:
+    """Re-weighted L1 rounding from the LP's solution, then greedy dropping.
+
+    Parameters
+    ----------
+    model : FewestModel
+    x_lp : ndarray
+        The plain LP's solution (the LP fixture).
+    threshold : float
+        ``Tolerances.fixel_force``.
+    backend : str or None
+    deadline : float or None
+        ``time.perf_counter()`` value after which no more LPs start.
+    check : callable, optional
+        ``check(x) -> bool``: whether the fixels of a solution leave no
+        motion that verification would reject (equilibrium alone does not
+        exclude a mechanism of parts that rock without work).  A support
+        is kept only when it passes.
+
+    Returns
+    -------
+    Heuristic
+    """
+    from .warmlp import SharedMatrixLP
+
+    def left():
+        return None if deadline is None else max(deadline - time.perf_counter(), 0.0)
+
+    peak = model.unit_forces(x_lp)
+    best_units = model.support(x_lp, threshold)
+    best_x = x_lp
+    history = [("lp", len(best_units))]
+    fcols = np.concatenate(model.force_cols) if model.n_units else np.zeros(0, int)
+    shared = SharedMatrixLP(model.c, A_eq=model.A_eq, A_ub=model.A_ub, b_ub=model.b_ub,
+                            lb=model.lo, ub=model.hi, backend=backend)
+    x = x_lp
+    for _ in range(REWEIGHT_ROUNDS):
+        if deadline is not None and left() <= 0:
+            break
+        f = model.unit_forces(x)
+        delta = REWEIGHT_DELTA * max(float(f.max(initial=0.0)), 1e-12)
+        w = 1.0 / (f + delta)
+        w = w / w.min()
+        shared.set_costs(fcols, w[model.unit_of_col[fcols]])
+        shared.time_limit = left()
+        res = shared.solve(model.b_eq)
+        if res.x is None:
+            break
+        x = res.x
+        peak = np.maximum(peak, model.unit_forces(x))
+        units = model.support(x, threshold)
+        history.append(("reweighted", len(units)))
+        if len(units) < len(best_units) and (check is None or check(x)):
+            best_units, best_x = units, x
+    # Greedy: drop units, weakest first, while the rest still holds.
+    units = list(best_units[np.argsort(model.unit_forces(best_x)[best_units])])
+    res = model.restricted(np.array(units, int), left(), backend)
+    if res.x is not None:
+        best_x = res.x
+    k = 0
+    while k < len(units):
+        if deadline is not None and left() <= 0:
+            break
+        trial = np.array(units[:k] + units[k + 1:], int)
+        res = model.restricted(trial, left(), backend)
+        if res.ok and res.x is not None and (check is None or check(res.x)):
+            units = list(trial)
+            best_x = res.x
+            peak = np.maximum(peak, model.unit_forces(res.x))
+        else:
+            k += 1
+    best_units = np.array(sorted(units), int)
+    history.append(("greedy", len(best_units)))
+    return Heuristic(units=best_units, x=best_x, objective=mip_objective(model, best_x, best_units),
+                     history=history, peak_force=peak)
+
+
+def unit_bounds(model: FewestModel, loads: dict, heur: Heuristic, big_m: float) -> np.ndarray:
+    """Per-unit force bounds (scaled): the part's carried load times :data:`LOAD_FACTOR`.
+
+    Never above the one big-M of the old form, never below
+    :data:`START_FACTOR` times the largest force a heuristic solution put
+    on the unit (so the start stays feasible).
+    """
+    u = np.array([LOAD_FACTOR * loads.get(int(p), 0.0) for p in model.unit_part])
+    if big_m > 0:
+        u = np.minimum(u, big_m)
+    floor = START_FACTOR * (heur.peak_force if heur.peak_force is not None else 0.0)
+    return np.maximum(np.maximum(u, floor), 1e-9)
+
+
+@dataclass
+class MIPOutcome:
+    """What :func:`solve_fewest` found.
+
+    Attributes
+    ----------
+    x : ndarray or None
+        The MIP's solution (LP columns only) when it is better than the
+        start, else None.
+    units : ndarray
+        Its units.
+    lower : float
+        A lower bound on the MIP objective (HiGHS' dual bound, or the
+        number of cuts when HiGHS gave none).
+    result : lp.LPResult
+    stats : dict
+    """
+
+    x: np.ndarray | None
+    units: np.ndarray
+    lower: float
+    result: lp.LPResult
+    stats: dict = field(default_factory=dict)
+
+    def gap(self, objective: float) -> float:
+        """Relative gap of an answer with MIP objective ``objective``."""
+        if not objective > 0:
+            return 0.0
+        return float(min(1.0, max(0.0, (objective - self.lower) / objective)))
+
+
+def solve_fewest(model: FewestModel, heur: Heuristic, bounds: np.ndarray, needy: list[int],
+                 tie_break_cols: np.ndarray, time_limit: float, backend) -> MIPOutcome:
+    """The MIP with per-unit bounds and cuts, started from the heuristic.
+
+    Parameters
+    ----------
+    model : FewestModel
+    heur : Heuristic
+    bounds : ndarray
+        Per-unit force bounds.
+    needy : list of int
+        Parts that need a fixel of their own.
+    tie_break_cols : ndarray
+        Columns of the tie-break variables (their cost is kept).
+    time_limit : float
+        Seconds for the MIP.
+    backend : str or None
+
+    Returns
+    -------
+    MIPOutcome
+    """
+    n = len(model.c)
+    m = model.n_units
+    # Rows: force of unit k - U_k z_k <= 0.
+    rows, cols, vals = [], [], []
+    for k, fc in enumerate(model.force_cols):
+        rows.append(np.full(len(fc), k)); cols.append(fc); vals.append(np.ones(len(fc)))
+    rows.append(np.arange(m)); cols.append(n + np.arange(m)); vals.append(-bounds)
+    link = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(m, n + m))
+    # Cuts: -sum z over the units of a needy part <= -1.
+    cut_rows = [np.full(int(np.sum(model.unit_part == p)), i) for i, p in enumerate(needy)]
+    cut_cols = [n + np.flatnonzero(model.unit_part == p) for p in needy]
+    n_cut = len(needy)
+    cuts = sp.csr_matrix((-np.ones(sum(len(r) for r in cut_rows)),
+                          (np.concatenate(cut_rows) if cut_rows else np.zeros(0, int),
+                           np.concatenate(cut_cols) if cut_cols else np.zeros(0, int))),
+                         shape=(n_cut, n + m))
+    A_ub = sp.vstack([sp.hstack([model.A_ub, sp.csr_matrix((model.A_ub.shape[0], m))]), link, cuts],
+                     format="csr")
+    b_ub = np.r_[model.b_ub, np.zeros(m), -np.ones(n_cut)]
+    A_eq = sp.hstack([model.A_eq, sp.csc_matrix((model.A_eq.shape[0], m))], format="csc")
+    c = np.zeros(n + m)
+    c[tie_break_cols] = model.c[tie_break_cols]
+    fcols = np.concatenate(model.force_cols) if m else np.zeros(0, int)
+    c[fcols] = FORCE_COST
+    c[n:] = 1.0
+    lo = np.r_[model.lo, np.zeros(m)]
+    hi = np.r_[model.hi, np.ones(m)]
+    integrality = np.r_[np.zeros(n, int), np.ones(m, int)]
+    start = np.r_[heur.x, np.zeros(m)]
+    start[n + heur.units] = 1.0
+    res = lp.solve(c, A_eq=A_eq, b_eq=model.b_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
+                   integrality=integrality, time_limit=time_limit, backend=backend, start=start)
+    h_obj = float(c @ start)
+    lower = float(n_cut)
+    if res.x is not None and np.isfinite(res.objective) and np.isfinite(res.mip_gap):
+        lower = max(lower, res.objective * (1.0 - min(max(res.mip_gap, 0.0), 1.0)))
+    stats = {"cuts": n_cut, "start_fixels": int(len(heur.units)), "start_objective": h_obj,
+             "lower_bound": lower}
+    if res.x is not None and float(c @ res.x) < h_obj - 1e-9:
+        units = np.flatnonzero(res.x[n:] > 0.5)
+        return MIPOutcome(x=res.x[:n], units=units, lower=lower, result=res, stats=stats)
+    return MIPOutcome(x=None, units=heur.units, lower=lower, result=res, stats=stats)
+
+
+__all__ = [
+    "FewestModel",
+    "Heuristic",
+    "MIPOutcome",
+    "carried_loads",
+    "heuristic",
+    "needy_parts",
+    "solve_fewest",
+    "unit_bounds",
+    "unit_model",
+]

@@ -1,0 +1,133 @@
+"""Fewest fixels: the rounding heuristic, the per-region bounds, the cuts, the MIP start."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fixturing.core import budget, fewest, fixel_lp, lp
+from fixturing.core.model import Assembly
+from fixturing.core.pipeline import run_analysis
+from fixturing.core.polyhedron import box_part
+from fixturing.core.regions import RegionSettings, build_candidates
+from fixturing.core.synthesis import SynthesisSettings, synthesize
+from fixturing.core.verification import verify
+
+G = 9.80665
+
+
+def _floor(size=400.0):
+    return box_part("Floor", (size, size, 10), (-size / 2, -size / 2, -10), fixed=True)
+
+
+def _tower(n: int, step: float = 3.0):
+    """Boxes of 10 mm, each ``step`` mm further along +x: from about three boxes up it falls."""
+    return Assembly([_floor()] + [box_part(f"B{k}", (10, 10, 10), (step * k, 0, 10 * k), mass=1.0)
+                                  for k in range(n)])
+
+
+def _problem(asm, settings):
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    problem = fixel_lp.fixel_problem(asm, between, cand, res.tolerances, settings)
+    return res, between, cand, problem
+
+
+def _model(problem, settings):
+    (_, g), = problem.cases
+    prob = fixel_lp._Problem(problem.assembly, problem.contacts, problem.candidates, [], 0.0)
+    c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns = fixel_lp._case_problem(prob, g, settings, False)
+    start = lp.solve(c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi)
+    assert start.ok
+    model = fewest.unit_model(prob, c, A_eq, A_ub, b_ub, lo, hi, g, base, nr, sbase, ns)
+    return prob, model, start, (base, nr, sbase, ns)
+
+
+def test_heuristic_answer_is_verified_and_needs_fewer_fixels_than_the_lp():
+    asm = _tower(16)
+    settings = SynthesisSettings(mode="gravity", fewest=True)
+    res, between, cand, problem = _problem(asm, settings)
+    assert res.verdict == "unstable"
+    prob, model, start, (base, nr, sbase, ns) = _model(problem, settings)
+    thr = problem.tol.fixel_force
+    heur = fewest.heuristic(model, start.x, thr, None, None,
+                            check=lambda x: fixel_lp._no_mechanism(problem, prob, x, base, nr, sbase, ns))
+    lp_units = model.support(start.x, thr)
+    assert 0 < len(heur.units) < len(lp_units)
+    # The heuristic's solution is an equilibrium with forces only in its units.
+    (_, g), = problem.cases
+    assert np.abs(model.A_eq @ heur.x + g).max() < 1e-8
+    assert np.all(heur.x >= model.lo - 1e-12)
+    closed = np.setdiff1d(np.arange(model.n_units), heur.units)
+    assert np.all(model.unit_forces(heur.x)[closed] <= 1e-12)
+    # ... and, independently verified, a fixture.
+    fixels = fixel_lp._merge_new(fixel_lp._extract(prob, heur.x, base, nr, sbase, ns, thr), [],
+                                 problem.tol)
+    fixels = fixel_lp.gravity_forces(problem, fixels, [])
+    ver = verify(asm, between, fixels, cand, problem.tol, problem.cases)
+    assert ver.ok, ver.messages
+    assert len(fixels) == len(heur.units)
+    assert all(f.force > 0 for f in fixels)
+
+
+def test_restricted_lp_equals_full_lp_on_its_support():
+    asm = _tower(6)
+    settings = SynthesisSettings(mode="gravity", fewest=True)
+    _, _, _, problem = _problem(asm, settings)
+    prob, model, start, _ = _model(problem, settings)
+    units = model.support(start.x, problem.tol.fixel_force)
+    sub = model.restricted(units, None, None)
+    assert sub.ok
+    assert sub.objective == pytest.approx(start.objective, rel=1e-6)
+    # Closing one more unit than the support can only cost more, or fail.
+    fewer = model.restricted(units[1:], None, None)
+    assert (not fewer.ok) or fewer.objective >= start.objective - 1e-9
+
+
+def test_a_part_toppling_alone_needs_its_own_fixel_a_sandwiched_one_does_not():
+    # B0 overhangs its support by 70 % of its width: it falls on its own.
+    # C1 overhangs as far, but C2 (x 104..114) rests on it also left of the
+    # support's edge (x 110) and, held rigidly, can press it down there: C1
+    # is not needy.  C2's centre (x 109) lies over C1: it stands.
+    sup = box_part("Sup", (10, 10, 10), (0, 0, 0), fixed=True)
+    b0 = box_part("B0", (10, 10, 10), (7, 0, 10), mass=1.0)
+    sup2 = box_part("Sup2", (10, 10, 10), (100, 0, 0), fixed=True)
+    c1 = box_part("C1", (10, 10, 10), (107, 0, 10), mass=1.0)
+    c2 = box_part("C2", (10, 10, 10), (104, 0, 20), mass=1.0)
+    asm = Assembly([_floor(1000), sup, b0, sup2, c1, c2])
+    settings = SynthesisSettings(mode="gravity", fewest=True)
+    _, _, _, problem = _problem(asm, settings)
+    prob, model, _, _ = _model(problem, settings)
+    needy = fewest.needy_parts(model, prob.wm.row_of_part, None)
+    names = sorted(asm.parts[p].name for p in needy)
+    assert names == ["B0"]
+
+
+def test_carried_load_adds_the_parts_resting_above():
+    asm = _tower(5, step=1.0)
+    settings = SynthesisSettings(mode="gravity", fewest=True)
+    _, between, _, problem = _problem(asm, settings)
+    prob = fixel_lp._Problem(asm, between, problem.candidates, [], 0.0)
+    loads = fewest.carried_loads(asm, between, problem.gravity, prob.wm.row_of_part)
+    own = {p: float(np.abs(problem.gravity[r0:r0 + 6]).sum()) for p, r0 in prob.wm.row_of_part.items()}
+    by_height = sorted(loads, key=lambda p: asm.parts[p].com[2])
+    # The bottom box carries all five, the top one only itself.
+    assert loads[by_height[0]] == pytest.approx(sum(own.values()))
+    assert loads[by_height[-1]] == pytest.approx(own[by_height[-1]])
+
+
+def test_fewest_result_is_verified_and_never_above_the_lp_count():
+    asm = _tower(16)
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    syn = synthesize(asm, between, cand, res.tolerances,
+                     SynthesisSettings(mode="gravity", fewest=True, time_limit=10.0))
+    assert syn.ok and syn.verification.ok, syn.message
+    assert 0 < len(syn.fixels) < syn.lp_fixel_count
+    assert 0.0 <= syn.mip_gap <= 1.0
+    steps = [s for s in syn.solves if "rounding" in s["lp"]]
+    assert steps and steps[0]["steps"].startswith("lp ")
+    mip = [s for s in syn.solves if s.get("integers")]
+    assert mip and mip[0]["start_fixels"] >= len(syn.fixels)

@@ -393,7 +393,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
         Robust mode disturbance fraction.
     time_limit : float, optional
         Seconds per solve, the MIP's included (default: the MIP's from the
-        preferences, every other solve's derived from its size).
+        preferences, every other solve's derived from its size); with
+        ``fewest`` also the whole run's deadline.
     part_options : PartOptions, optional
         ``--bond``, ``--exclude``, ``--movable``.
     progress : callable, optional
@@ -444,7 +445,11 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
                           unit="mm", minimum=0.0)
     fr = friction_settings(friction, fixel_friction, cone_edges, prefs)
     popts = part_options or PartOptions()
-    with _limits(time_limit):
+    from .core.budget import run_deadline
+
+    # --fewest: the time limit is the whole run's (reading, analysis,
+    # candidates, LPs, MIP and verification), not each solve's alone.
+    with _limits(time_limit), run_deadline(time_limit if fewest else None):
         loaded = _load(source, fixed, density, gravity, tolerance, popts, progress, fr)
         options = FixtureOptions(
             synthesis=settings,

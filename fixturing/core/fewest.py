@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from . import lp
+from . import budget, lp
 
 #: A unit's force bound: this many times the scaled load its part carries.
 LOAD_FACTOR = 20.0
@@ -152,15 +152,19 @@ def unit_model(prob, c, A_eq, A_ub, b_ub, lo, hi, g, base, nr, sbase, ns) -> Few
                        n_contact=prob.wm.n_columns, unit_cols=unit_cols)
 
 
-def needy_parts(model: FewestModel, row_of_part: dict, backend) -> list[int]:
+def needy_parts(model: FewestModel, row_of_part: dict, backend, deadline: float | None = None) -> list[int]:
     """Parts that cannot be held by their contacts alone, every neighbour held rigidly.
 
-    Each such part needs a fixel of its own in every fixture.
+    Each such part needs a fixel of its own in every fixture.  Past
+    ``deadline`` (a ``time.perf_counter()`` value) the parts found so far
+    are returned: each one's cut is valid on its own.
     """
     A = model.A_eq.tocsr()
     W = A[:, :model.n_contact].tocsc()
     out = []
     for p, r0 in row_of_part.items():
+        if deadline is not None and time.perf_counter() >= deadline:
+            break
         rows = np.arange(r0, r0 + 6)
         sub = W[rows]
         cols = np.flatnonzero(np.diff(sub.tocsc().indptr) > 0)
@@ -253,7 +257,13 @@ def heuristic(model: FewestModel, x_lp: np.ndarray, threshold: float, backend,
     from .warmlp import SharedMatrixLP
 
     def left():
-        return None if deadline is None else max(deadline - time.perf_counter(), 0.0)
+        """Seconds for the next LP (None: no deadline)."""
+        if deadline is None:
+            return None
+        return max(deadline - time.perf_counter(), budget.MIN_SOLVE_SECONDS)
+
+    def expired() -> bool:
+        return deadline is not None and time.perf_counter() >= deadline
 
     peak = model.unit_forces(x_lp)
     best_units = model.support(x_lp, threshold)
@@ -264,7 +274,7 @@ def heuristic(model: FewestModel, x_lp: np.ndarray, threshold: float, backend,
                             lb=model.lo, ub=model.hi, backend=backend)
     x = x_lp
     for _ in range(REWEIGHT_ROUNDS):
-        if deadline is not None and left() <= 0:
+        if expired():
             break
         f = model.unit_forces(x)
         delta = REWEIGHT_DELTA * max(float(f.max(initial=0.0)), 1e-12)
@@ -281,21 +291,31 @@ def heuristic(model: FewestModel, x_lp: np.ndarray, threshold: float, backend,
         history.append(("reweighted", len(units)))
         if len(units) < len(best_units) and (check is None or check(x)):
             best_units, best_x = units, x
-    # Greedy: drop units, weakest first, while the rest still holds.
-    units = list(best_units[np.argsort(model.unit_forces(best_x)[best_units])])
+    # Greedy: drop units while the rest still holds (and passes ``check``):
+    # first those the last re-weighted solution left without force, weakest
+    # first; blocks of units at a time, halved on a failure, doubled on a
+    # success, so that runs of droppable units cost few LPs.
+    f_best = model.unit_forces(best_x)[best_units]
+    f_last = model.unit_forces(x)[best_units]
+    order = np.lexsort((f_best, f_last > threshold * max(float(f_last.max(initial=0.0)), 1e-300)))
+    units = list(best_units[order])
     res = model.restricted(np.array(units, int), left(), backend)
     if res.x is not None:
         best_x = res.x
-    k = 0
+    k, block = 0, max(1, len(units) // 4)
     while k < len(units):
-        if deadline is not None and left() <= 0:
+        if expired():
             break
-        trial = np.array(units[:k] + units[k + 1:], int)
+        b = min(block, len(units) - k)
+        trial = np.array(units[:k] + units[k + b:], int)
         res = model.restricted(trial, left(), backend)
         if res.ok and res.x is not None and (check is None or check(res.x)):
             units = list(trial)
             best_x = res.x
             peak = np.maximum(peak, model.unit_forces(res.x))
+            block = 2 * b
+        elif b > 1:
+            block = b // 2
         else:
             k += 1
     best_units = np.array(sorted(units), int)

@@ -117,6 +117,8 @@ class LPSequence:
         Its scaled wrench.
     failed_result : lp.LPResult or None
         The LP's outcome for it.
+    last_x : ndarray or None
+        The last LP's solution (the fewest-fixel heuristic starts from it).
     """
 
     fixels: list[Fixel] = field(default_factory=list)
@@ -125,6 +127,7 @@ class LPSequence:
     failed_case: str | None = None
     failed_wrench: np.ndarray | None = None
     failed_result: lp.LPResult | None = None
+    last_x: np.ndarray | None = None
 
     @property
     def failed(self) -> bool:
@@ -205,6 +208,7 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
         if not res.ok:
             seq.failed_case, seq.failed_wrench, seq.failed_result = name, g, res
             return seq
+        seq.last_x = res.x
         if vertex:
             new = _extract_vertex(prob, res.x, owner, problem.tol.fixel_force)
         else:
@@ -262,7 +266,8 @@ class _SharedCases:
         self.lp.set_costs(self.force_cols[used], REUSE_COST * self.ramp[used])
 
 
-def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: float) -> FewestAnswer:
+def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: float,
+                  x_lp: np.ndarray | None = None) -> FewestAnswer:
     """Fewest fixels over the candidate regions for the one load case.
 
     The plain LP's support, improved by re-weighted rounding and greedy
@@ -281,6 +286,9 @@ def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: flo
     big_m : float
         A bound on any fixel force (scaled), e.g. from the plain LP; no
         region's bound exceeds it (or ``20 * |g|_1`` if larger).
+    x_lp : ndarray, optional
+        The plain LP's solution in the parametric form
+        (:attr:`LPSequence.last_x`); solved here when not given.
 
     Returns
     -------
@@ -295,30 +303,36 @@ def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: flo
     (name, g), = problem.cases
     prob = _Problem(problem.assembly, problem.contacts, problem.candidates, [], settings.grid_spacing)
     c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns = _case_problem(prob, g, settings, False)
-    start = lp.solve(c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi, backend=problem.backend)
-    solves = [_stat(f"{name} (fewest: LP start)", start)]
+    if x_lp is not None and len(x_lp) == len(c):
+        start = lp.LPResult(status=lp.OPTIMAL, solver="given", x=np.asarray(x_lp, float),
+                            objective=float(c @ x_lp))
+        solves = []
+    else:
+        start = lp.solve(c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
+                         backend=problem.backend)
+        solves = [_stat(f"{name} (fewest: LP start)", start)]
     if not start.ok:
         return FewestAnswer(fixels=None, mip_gap=float("nan"), solves=solves, result=start)
     model = fewest.unit_model(prob, c, A_eq, A_ub, b_ub, lo, hi, g, base, nr, sbase, ns)
     left = budget.remaining()
     own_end = t0 + settings.time_limit
     end = own_end if left is None else min(own_end, time.perf_counter() + left)
-    # What the verification and the final force LP will need: a few times
-    # the plain LP's solve, at least a second (capped at a third of the limit).
-    reserve = min(max(1.0, 4.0 * start.seconds), settings.time_limit / 3.0)
+    # What extracting the fixels and their force LP will need (the caller
+    # keeps its own reserve for the verification).
+    reserve = min(max(0.2, 1.0 * start.seconds), settings.time_limit / 4.0)
     t_h = time.perf_counter()
     # The heuristic gets at most half of what is left; the MIP the rest.
     h_end = time.perf_counter() + 0.5 * max(end - reserve - time.perf_counter(), 0.0)
     heur = fewest.heuristic(model, start.x, problem.tol.fixel_force, problem.backend, h_end,
                             check=lambda x: _no_mechanism(problem, prob, x, base, nr, sbase, ns))
-    needy = fewest.needy_parts(model, prob.wm.row_of_part, problem.backend)
+    needy = fewest.needy_parts(model, prob.wm.row_of_part, problem.backend, end - reserve)
     loads = fewest.carried_loads(problem.assembly, problem.contacts, g, prob.wm.row_of_part)
     one_m = max(20.0 * max(float(np.abs(g).sum()), 1.0), big_m)
     bounds = fewest.unit_bounds(model, loads, heur, one_m)
     solves.append({"lp": f"{name} (fewest: rounding and greedy)", "status": lp.OPTIMAL,
-                   "solver": start.solver, "seconds": time.perf_counter() - t_h, "iterations": 0,
-                   "mip_gap": 0.0, "variables": start.size.get("variables"), "rows": start.size.get("rows"),
-                   "nonzeros": start.size.get("nonzeros"), "integers": 0,
+                   "solver": lp.resolve_backend(problem.backend), "seconds": time.perf_counter() - t_h,
+                   "iterations": 0, "mip_gap": 0.0, "variables": len(c), "rows": A_eq.shape[0] + A_ub.shape[0],
+                   "nonzeros": int(A_eq.nnz + A_ub.nnz), "integers": 0,
                    "steps": " -> ".join(f"{k} {n}" for k, n in heur.history)})
     n_cols = sbase + ns * prob.edges
     tie_cols = np.arange(n_cols, n_cols + 2 * nr)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
-from . import fixel_lp, lp
+from . import budget, fixel_lp, lp
 from .errors import InputError
 from .fixel_lp import FixelProblem, load_cases
 from .fixels import FORMS, MODES, Fixel, SynthesisResult, SynthesisSettings, Verification
@@ -104,15 +104,28 @@ def _fewest_else_lp(problem: FixelProblem, settings: SynthesisSettings, t_start:
     if seq.failed:
         return _no_fixture(problem, settings, seq, t_start)
     if joint:
-        answer = fixel_lp.fewest_joint(problem, settings, seq.fixels, seq.big_m)
+        # What its verification will need, kept from the run's deadline.
+        reserve = 1.0 + 2.0 * sum(float(s.get("seconds") or 0.0) for s in seq.solves)
+        if _out_of_time(reserve):
+            done = _finish(problem, lp_settings, seq.fixels, list(seq.solves), t_start)
+            return _as_fewest(done, _NO_TIME_NOTE, done.solves, done.rejected, t_start)
+        with budget.run_deadline(budget.remaining() - reserve if budget.remaining() is not None else None):
+            answer = fixel_lp.fewest_joint(problem, settings, seq.fixels, seq.big_m)
         lp_count: int | None = len(seq.fixels)
         mip_solves = seq.solves + answer.solves
         plain = None
     else:
+        t_plain = time.perf_counter()
         plain = _finish(problem, lp_settings, seq.fixels, list(seq.solves), t_start)
+        reserve = 0.5 + 1.5 * (time.perf_counter() - t_plain)
+        if _out_of_time(reserve) and plain.ok:
+            return _as_fewest(plain, _NO_TIME_NOTE, plain.solves, plain.rejected, t_start)
         forces = [f.force for f in plain.fixels + plain.rejected]
-        answer = fixel_lp.fewest_single(problem, settings,
-                                        3.0 * max(forces, default=0.0) / problem.force_scale)
+        left = budget.remaining()
+        with budget.run_deadline(None if left is None else max(left - reserve, budget.MIN_SOLVE_SECONDS)):
+            answer = fixel_lp.fewest_single(problem, settings,
+                                            3.0 * max(forces, default=0.0) / problem.force_scale,
+                                            x_lp=seq.last_x if lp_settings.form == "parametric" else None)
         lp_count = len(plain.fixels) if plain.ok else None
         mip_solves = list(answer.solves)
 
@@ -148,6 +161,16 @@ def _fewest_else_lp(problem: FixelProblem, settings: SynthesisSettings, t_start:
             f"{len(result.rejected)} fixels failed verification: "
             + "; ".join(result.verification.messages) + ")")
     return _as_fewest(fallback, note, solves, result.rejected, t_start)
+
+
+#: The note of a fewest-fixel run whose deadline left no time for the MIP.
+_NO_TIME_NOTE = " (fewest: the time limit left no time for the mixed-integer program; showing the LP fixture)"
+
+
+def _out_of_time(reserve: float) -> bool:
+    """True when the run's deadline leaves less than ``reserve`` seconds."""
+    left = budget.remaining()
+    return left is not None and left <= reserve
 
 
 def _as_fewest(lp_result: SynthesisResult, note: str, solves: list[dict], rejected: list[Fixel],

@@ -131,3 +131,39 @@ def test_fewest_result_is_verified_and_never_above_the_lp_count():
     assert steps and steps[0]["steps"].startswith("lp ")
     mip = [s for s in syn.solves if s.get("integers")]
     assert mip and mip[0]["start_fixels"] >= len(syn.fixels)
+
+
+def test_run_deadline_cuts_every_limit_and_nests():
+    assert budget.remaining() is None
+    with budget.run_deadline(5.0):
+        assert 0 < budget.remaining() <= 5.0
+        assert budget.solve_seconds(10, 10, requested=30.0) <= 5.0
+        assert budget.exact_deadline(1000).seconds <= 5.0
+        with budget.run_deadline(60.0):  # an outer deadline that ends sooner stays
+            assert budget.remaining() <= 5.0
+        with budget.run_deadline(1.0):
+            assert budget.remaining() <= 1.0
+    assert budget.remaining() is None
+    with budget.run_deadline(1e-6):
+        assert budget.solve_seconds(10, 10, requested=30.0) == budget.MIN_SOLVE_SECONDS
+    with pytest.raises(ValueError):
+        with budget.run_deadline(0.0):
+            pass
+
+
+def test_fewest_under_a_run_deadline_gives_no_solve_more_than_the_time_left():
+    asm = _tower(24)
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    limit = 6.0
+    with budget.run_deadline(limit):
+        syn = synthesize(asm, between, cand, res.tolerances,
+                         SynthesisSettings(mode="gravity", fewest=True, time_limit=120.0))
+    assert syn.ok and syn.verification.ok, syn.message
+    assert len(syn.fixels) <= syn.lp_fixel_count
+    limits = [s["time_limit"] for s in syn.solves if "time_limit" in s]
+    assert limits and max(limits) <= limit
+    mip = [s for s in syn.solves if s.get("integers")]
+    # The MIP (if there was time for it) got what was left, not its own 120 s.
+    assert all(s["time_limit"] < limit for s in mip)

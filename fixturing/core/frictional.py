@@ -38,6 +38,7 @@ import scipy.sparse as sp
 from . import lp
 from .errors import SolverError
 from .friction import contact_coefficients
+from .geometry import plane_axes
 from .model import Assembly, Contact
 from .tolerance import Tolerances
 from .wrench import WrenchModel, build_friction_wrench, build_wrench
@@ -191,22 +192,39 @@ def analyze_with_friction(
         ``forces`` holds the normal force (N) at every point; the
         ``friction`` attribute the rest.
     """
-    from .stability import (NEUTRAL, OWN_AXIS, STABLE, UNSTABLE, StabilityResult,
-                            describe_free_motions, equilibrium_forces, fall_down_motion,
-                            zero_work_parts)
+    from .stability import (NEUTRAL, OWN_AXIS, QP_MAX_POINTS, STABLE, UNSTABLE, StabilityResult,
+                            describe_free_motions, equilibrium_forces, fall_down_motion)
 
     wm = build_friction_wrench(assembly, contacts)
+    plain = build_wrench(assembly, contacts)
     coef = contact_coefficients(assembly.parts, contacts, assembly.friction)
     outcome = FrictionOutcome(coefficients=coef)
     solves: list[dict] = []
-    c, residual = equilibrium_forces(wm, tol, solves, backend)
+    c = c0 = None
+    holds_without = None  # does the frictionless force LP hold (None: not tried)?
+    if wm.n_columns > QP_MAX_POINTS:
+        # Large models: the frictionless forces first.  Spread evenly over
+        # each point's cone edges they are an equilibrium inside every cone
+        # (one that uses no friction), found on the k-times smaller matrix.
+        c0, _ = equilibrium_forces(plain, tol, solves, backend)
+        holds_without = c0 is not None
+        if holds_without:
+            c = spread_forces(wm, even_forces(contacts, c0))
+            residual = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
+            if residual > tol.force_residual_factor * tol.lp_feasibility:
+                c = None
+    if c is None:
+        c, residual = equilibrium_forces(wm, tol, solves, backend)
+    fixels_plain = assembly.friction.fixel_mu == 0.0
     if c is None:
         motion, _ = fall_down_motion(wm, tol, solves, backend)
         if not motion:
             raise SolverError("force LP is infeasible but no fall-down motion was found")
         outcome.states = contact_states(assembly, contacts, motion, tol.slip_speed)
         if min_mu:
-            outcome.min_mu_to_hold = min_mu_to_hold(assembly, contacts, tol, solves, backend)
+            outcome.min_mu_to_hold = min_mu_to_hold(
+                assembly, contacts, tol, solves, backend,
+                fails_without=holds_without is False and fixels_plain)
         return StabilityResult(verdict=UNSTABLE, forces=None, residual=float("nan"), motion=motion,
                                free=[], coupled_free=[], wrench=wm, solves=solves, friction=outcome)
     f = point_forces(wm, c)
@@ -216,34 +234,209 @@ def analyze_with_friction(
     real = [m for m in free if m.kind != OWN_AXIS]
     coupled: list[int] = []
     if not real:
-        coupled = zero_work_parts(wm, tol, solves, backend)
+        # Two equilibria (the LP's, and the one spread over each contact's
+        # points) prove more parts still than either alone.
+        both = c if c0 is None else 0.5 * (c + spread_forces(wm, c0))
+        coupled = zero_work_with_forces(assembly, contacts, wm, both, tol, solves, backend)
     verdict = NEUTRAL if (real or coupled) else STABLE
-    outcome.held_by_friction = held_by_friction(assembly, contacts, wm, fn, util, tol)
-    if min_mu:
+    outcome.held_by_friction = held_by_friction(assembly, contacts, wm, fn, util, tol, plain=plain)
+    if min_mu and holds_without:
+        # The cones at m = 0 (fixels keep theirs) contain the frictionless forces.
+        outcome.min_mu_to_hold = 0.0
+    elif min_mu:
         frozen = frozen_coefficients(assembly, contacts)
         varies = np.isnan(frozen)
         upper = float(coef[varies].max()) if varies.any() else None
+        fails = holds_without is False and fixels_plain
         if upper is not None and np.allclose(frozen[~varies], coef[~varies]):
             outcome.min_mu_to_hold = min_mu_to_hold(assembly, contacts, tol, solves, backend,
-                                                    known_upper=upper)
+                                                    known_upper=upper, fails_without=fails)
         else:
-            outcome.min_mu_to_hold = min_mu_to_hold(assembly, contacts, tol, solves, backend)
+            outcome.min_mu_to_hold = min_mu_to_hold(assembly, contacts, tol, solves, backend,
+                                                    fails_without=fails)
     normal = np.bincount(wm.column_point, weights=c, minlength=wm.n_points) * wm.force_scale
     return StabilityResult(verdict=verdict, forces=normal, residual=residual, motion=[], free=free,
                            coupled_free=coupled, wrench=wm, solves=solves, friction=outcome)
 
 
+def even_forces(contacts: list[Contact], c: np.ndarray) -> np.ndarray:
+    """Frictionless forces with each contact's load spread over all its points where possible.
+
+    An LP vertex often loads only two or three of a contact's points.  Per
+    contact the least-norm normal forces that transmit the same wrench
+    (total normal force and its moments about the patch) replace them
+    when none is negative, which leaves every part's balance as it was.
+
+    Parameters
+    ----------
+    contacts : list of Contact
+    c : (n_points,) array
+        Forces (any scale) on the points of the frictionless matrix, in
+        contact order.
+
+    Returns
+    -------
+    (n_points,) array
+    """
+    out = np.array(c, dtype=float)
+    start = np.cumsum([0] + [len(ct.points) for ct in contacts])
+    by_size: dict[int, list[int]] = {}
+    for ci, ct in enumerate(contacts):
+        if len(ct.points) >= 2:
+            by_size.setdefault(len(ct.points), []).append(ci)
+    for k, group in by_size.items():
+        A = np.empty((len(group), 3, k))
+        for j, ci in enumerate(group):
+            ct = contacts[ci]
+            t1, t2 = plane_axes(ct.normal)
+            r = ct.points - ct.points.mean(axis=0)
+            size = max(float(np.linalg.norm(r, axis=1).max()), 1e-300)
+            A[j, 0] = 1.0
+            A[j, 1] = r @ t1 / size
+            A[j, 2] = r @ t2 / size
+        idx = start[np.array(group)][:, None] + np.arange(k)[None, :]
+        f0 = out[idx]
+        b = np.einsum("gij,gj->gi", A, f0)
+        f = np.einsum("gij,gj->gi", np.linalg.pinv(A, rcond=1e-10), b)
+        resid = np.linalg.norm(np.einsum("gij,gj->gi", A, f) - b, axis=1)
+        total = np.abs(f0).sum(axis=1)
+        ok = (f.min(axis=1) >= 0.0) & (resid <= 1e-12 * np.maximum(total, 1e-300))
+        out[idx[ok]] = f[ok]
+    return out
+
+
+def spread_forces(wm: WrenchModel, c_plain: np.ndarray) -> np.ndarray:
+    """Cone-edge coefficients that carry each point's frictionless force along its normal.
+
+    The ``k`` edges of a point's cone are symmetric about its normal, so
+    equal shares of the normal force ``c_plain[i]`` on them add up to that
+    force with no tangential part: ``W c = W_plain c_plain``.
+
+    Parameters
+    ----------
+    wm : WrenchModel
+        A matrix from :func:`build_friction_wrench`.
+    c_plain : (n_points,) array
+        Scaled forces of the frictionless matrix (same points, same order).
+
+    Returns
+    -------
+    (n_columns,) array
+    """
+    counts = np.bincount(wm.column_point, minlength=wm.n_points)
+    return c_plain[wm.column_point] / counts[wm.column_point]
+
+
+def locked_parts(contacts: list[Contact], wm: WrenchModel, c: np.ndarray, tol: Tolerances) -> set[int]:
+    """Movable parts that no zero-work motion can move, proven from an equilibrium.
+
+    For equilibrium forces ``c`` (``W c = -g``, ``c >= 0``) and a motion
+    ``q`` with ``W^T q >= 0``, ``g^T q = -sum_i c_i (W^T q)_i``; so a
+    zero-work motion (``g^T q = 0``) keeps every loaded cone edge exactly
+    still (``(W^T q)_i = 0``).  Where the loaded edges of one contact span
+    all six wrench directions, its two parts cannot move relative to each
+    other; a part linked by such contacts to a fixed part or a fixel cannot
+    move at all.
+
+    Parameters
+    ----------
+    contacts : list of Contact
+    wm : WrenchModel
+        A matrix from :func:`build_friction_wrench`.
+    c : (n_columns,) array
+        Scaled equilibrium coefficients on ``wm``'s columns.
+    tol : Tolerances
+        ``support_force`` (which edges are loaded) and ``lock_rank``.
+
+    Returns
+    -------
+    set of int
+    """
+    top = float(c.max(initial=0.0))
+    if top <= 0 or not contacts:
+        return set()
+    cols = np.flatnonzero(c > tol.support_force * top)
+    xyz = np.vstack([ct.points for ct in contacts])
+    point = wm.column_point[cols]
+    ci = wm.point_contact[point]
+    centre = np.array([ct.points.mean(axis=0) for ct in contacts])
+    size = np.array([float(np.linalg.norm(ct.points - ct.points.mean(axis=0), axis=1).max())
+                     for ct in contacts])
+    size = np.where(size > 0, size, 1.0)
+    d = wm.edge_force[cols]
+    r = (xyz[point] - centre[ci]) / size[ci][:, None]
+    w = np.hstack((d, np.cross(r, d)))
+    order = np.argsort(ci, kind="stable")
+    ci, w = ci[order], w[order]
+    starts = np.flatnonzero(np.r_[True, ci[1:] != ci[:-1]])
+    gram = np.add.reduceat(w[:, :, None] * w[:, None, :], starts, axis=0)
+    ev = np.linalg.eigvalsh(gram)
+    locked = ci[starts][(ev[:, -1] > 0) & (ev[:, 0] > tol.lock_rank ** 2 * ev[:, -1])]
+    parent = {p: p for p in wm.row_of_part}
+    grounded: set[int] = set()
+
+    def root(p: int) -> int:
+        while parent[p] != p:
+            parent[p] = parent[parent[p]]
+            p = parent[p]
+        return p
+
+    for k in locked:
+        a, b = contacts[k].a, contacts[k].b
+        a_free, b_free = a in parent, b in parent
+        if a_free and b_free:
+            ra, rb = root(a), root(b)
+            if ra != rb:
+                parent[ra] = rb
+                if ra in grounded:
+                    grounded.add(rb)
+        elif a_free or b_free:
+            grounded.add(root(a if a_free else b))
+    return {p for p in parent if root(p) in grounded}
+
+
+def zero_work_with_forces(assembly: Assembly, contacts: list[Contact], wm: WrenchModel, c: np.ndarray,
+                          tol: Tolerances, solves: list, backend=None) -> list[int]:
+    """Parts that move in a zero-work motion, with the parts :func:`locked_parts` proves still left out.
+
+    The same answer as :func:`fixturing.core.stability.zero_work_parts` on
+    the whole matrix: the zero-work motions keep the locked parts still, so
+    the LPs run only over the other parts' velocities, and not at all when
+    every part is locked.
+    """
+    from .stability import zero_work_parts
+
+    locked = locked_parts(contacts, wm, c, tol)
+    rest = [p for p in wm.movable if p not in locked]
+    if not rest:
+        return []
+    if not locked:
+        return zero_work_parts(wm, tol, solves, backend)
+    rows = np.concatenate([np.arange(wm.row_of_part[p], wm.row_of_part[p] + 6) for p in rest])
+    W = wm.W.tocsr()[rows]
+    cols = np.unique(W.indices)
+    sub = WrenchModel(
+        W=W[:, cols].tocsc(), g=wm.g[rows], row_of_part={p: 6 * k for k, p in enumerate(rest)},
+        movable=rest, point_contact=wm.point_contact[wm.column_point[cols]],
+        length_scale=wm.length_scale, force_scale=wm.force_scale,
+        spin_axes={p: ax for p, ax in wm.spin_axes.items() if p in set(rest)},
+        row_scale=None if wm.row_scale is None else wm.row_scale[rows])
+    return zero_work_parts(sub, tol, solves, backend)
+
+
 def held_by_friction(assembly: Assembly, contacts: list[Contact], wm: WrenchModel,
-                     fn: np.ndarray, util: np.ndarray, tol: Tolerances) -> dict[int, int]:
+                     fn: np.ndarray, util: np.ndarray, tol: Tolerances, *,
+                     plain: WrenchModel | None = None) -> dict[int, int]:
     """Parts that stand only because of friction, with their loaded frictional contacts.
 
     A part counts when, with every coefficient set to 0, it could slide or
     spin freely on its own, or when its equilibrium forces lean on friction
-    (a utilisation above ``tol.friction_leans``).
+    (a utilisation above ``tol.friction_leans``).  ``plain``: the
+    frictionless matrix of the same contacts, when already built.
     """
     from .stability import OWN_AXIS, describe_free_motions
 
-    plain = build_wrench(assembly, contacts)
+    plain = build_wrench(assembly, contacts) if plain is None else plain
     free0 = {m.part for m in describe_free_motions(assembly, plain, tol) if m.kind != OWN_AXIS}
     loaded = fn > 1e-9 * max(float(np.abs(fn).max(initial=0.0)), 1e-300)
     leaning: set[int] = set()
@@ -298,6 +491,7 @@ def min_mu_to_hold(
     *,
     known_upper: float | None = None,
     accuracy: float | None = None,
+    fails_without: bool = False,
 ) -> float | None:
     """Smallest coefficient of friction between the parts that holds the assembly.
 
@@ -322,6 +516,9 @@ def min_mu_to_hold(
         A coefficient known to hold (skips the search for an upper bound).
     accuracy : float, optional
         Absolute accuracy of the answer (default ``tol.mu_accuracy``).
+    fails_without : bool
+        The frictionless force LP is known to be infeasible and the fixels
+        are frictionless, so ``m = 0`` does not hold (skips that LP).
 
     Returns
     -------
@@ -345,7 +542,7 @@ def min_mu_to_hold(
         W = (wm.W_normal + wm.W_tangent @ sp.diags(base + varies * (m * widen))).tocsc()
         return _feasible(W, wm.g, tol, solves, backend)
 
-    if holds(0.0):
+    if not fails_without and holds(0.0):
         return 0.0
     lo = 0.0
     if known_upper is not None and known_upper > 0:

@@ -426,10 +426,11 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
     """
     out: list[FreeMotion] = []
     W = wm.W.tocsr()
+    Wn = None if wm.W_normal is None else wm.W_normal.tocsr()
     for p, r0 in wm.row_of_part.items():
         lo, hi = W.indptr[r0], W.indptr[r0 + 6]
         cols = np.unique(W.indices[lo:hi])  # the contact points acting on part p
-        M = W[r0:r0 + 6][:, cols].toarray().T  # (points, 6): constraints on q_p
+        M = _row_block(W, r0, cols).T  # (points, 6): constraints on q_p
         g = wm.g[r0:r0 + 6]
         rows = np.vstack([M, g[None, :]]) if len(M) else g[None, :]
         if p in wm.spin_axes:
@@ -448,7 +449,7 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
             out.append(FreeMotion(p, OWN_AXIS, axis, f"{verb} about {_axis_word(axis, tol)} (its own axis)"))
         # One-sided freedoms: along the axes and along the part's own
         # contact normals (moving straight off a wall, in any frame).
-        Mn = M if wm.W_normal is None else wm.W_normal[r0:r0 + 6][:, cols].toarray().T
+        Mn = M if Wn is None else _row_block(Wn, r0, cols).T
         cands = np.vstack([np.eye(3), -np.eye(3)]
                           + ([Mn[:, :3] / np.maximum(np.linalg.norm(Mn[:, :3], axis=1, keepdims=True),
                                                      1e-300)] if len(M) else []))
@@ -469,6 +470,19 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
                 else _axis_word(d, tol)
             out.append(FreeMotion(p, "move-away", d.copy(), f"move away along {word}"))
     return out
+
+
+def _row_block(A: sp.csr_matrix, r0: int, cols: np.ndarray) -> np.ndarray:
+    """``A[r0:r0 + 6][:, cols]`` as a dense array (``cols`` sorted; the same values, read directly)."""
+    block = np.zeros((6, len(cols)))
+    for r in range(6):
+        lo, hi = A.indptr[r0 + r], A.indptr[r0 + r + 1]
+        idx = A.indices[lo:hi]
+        pos = np.searchsorted(cols, idx)
+        hit = pos < len(cols)
+        hit[hit] = cols[pos[hit]] == idx[hit]
+        np.add.at(block[r], pos[hit], A.data[lo:hi][hit])
+    return block
 
 
 def _words_for_basis(p: int, basis: np.ndarray, wm: WrenchModel, tol: Tolerances) -> list[FreeMotion]:

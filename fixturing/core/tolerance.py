@@ -99,6 +99,14 @@ class Tolerances:
     friction_round_off : float
         With friction, a fixel whose LP force is below this fraction of the
         load case's largest load (a load that friction alone holds) is dropped.
+    support_force : float
+        With friction, a cone edge carries load in an equilibrium (and so
+        can neither open nor slide in a zero-work motion) when its force
+        exceeds this fraction of the largest one.
+    lock_rank : float
+        The loaded cone edges of one contact lock its two parts together
+        when the smallest singular value of their wrenches exceeds this
+        fraction of the largest (full rank 6, clearly).
     """
 
     gap: float = 0.0
@@ -128,6 +136,8 @@ class Tolerances:
     friction_leans: float = 1e-3
     mu_accuracy: float = 1e-7
     friction_round_off: float = 1e-9
+    support_force: float = 1e-6
+    lock_rank: float = 1e-6
 
     def resolved(self, model_size: float) -> "Tolerances":
         """Fill in the size-relative defaults for a model of ``model_size`` mm.

@@ -1,0 +1,107 @@
+"""The large-model path of the friction analysis, against the direct LPs.
+
+From :data:`fixturing.core.stability.QP_MAX_POINTS` cone columns on, the
+friction analysis starts from the frictionless forces (spread over each
+point's cone edges: an equilibrium that uses no friction) and proves parts
+still from the loaded edges (:func:`fixturing.core.frictional.locked_parts`)
+instead of solving the zero-work LPs.  These tests check that the verdicts,
+the smallest coefficient and the moving parts are those of the direct path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fixturing.core import stability
+from fixturing.core.friction import FrictionSettings
+from fixturing.core.frictional import locked_parts, spread_forces, zero_work_with_forces
+from fixturing.core.model import Assembly
+from fixturing.core.pipeline import run_analysis
+from fixturing.core.polyhedron import box_part
+from fixturing.core.stability import equilibrium_forces, zero_work_parts
+from fixturing.core.tolerance import Tolerances
+from fixturing.core.wrench import build_friction_wrench, build_wrench
+
+G = 9.80665
+
+
+def tower(n: int, shift: float = 0.0, friction_top: float | None = None) -> list:
+    """A floor and ``n`` 20 x 20 x 10 boxes, each shifted by ``shift`` along x."""
+    parts = [box_part("Floor", (200, 200, 10), (-100, -100, -10), fixed=True)]
+    for i in range(n):
+        parts.append(box_part(f"B{i}", (20, 20, 10), (-10 + shift * i, -10, 10 * i)))
+    if friction_top is not None:
+        parts[-1].friction = friction_top
+    return parts
+
+
+def analyse(parts, mu: float, direct: bool, monkeypatch):
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 10 ** 9 if direct else 0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=mu))
+    return run_analysis(asm, require_fixed=True)
+
+
+@pytest.mark.parametrize("shift, verdict", [(0.0, "stable"), (3.0, "stable"), (12.0, "unstable")])
+def test_large_path_gives_the_direct_verdict_and_min_mu(shift, verdict, monkeypatch):
+    """A straight tower, a leaning one that stands, and one whose top boxes pass their
+    support's edge (a 12 mm step on a 20 mm box: the upper half's centre of mass
+    overhangs) give the same verdict and smallest coefficient both ways."""
+    parts = tower(6, shift)
+    big = analyse(parts, 0.5, direct=False, monkeypatch=monkeypatch)
+    small = analyse(parts, 0.5, direct=True, monkeypatch=monkeypatch)
+    assert big.verdict == small.verdict == verdict
+    assert big.stability.friction.min_mu_to_hold == small.stability.friction.min_mu_to_hold
+    if verdict == "stable":
+        fr = big.stability.friction
+        # The spread forces carry the weight with no tangential part at all.
+        assert np.all(fr.tangential == 0.0) and np.all(fr.utilisation == 0.0)
+        weight = sum(p.mass for p in parts if not p.fixed) * G
+        floor_force = sum(f.sum(0) for ct, f in zip(big.contacts, big.contact_force_vectors())
+                          if parts[ct.b].fixed or parts[ct.a].fixed)
+        assert floor_force[2] == pytest.approx(weight, rel=1e-6)
+        # No zero-work LP was needed: every box is locked to the floor.
+        assert "zero-work" not in [s["lp"] for s in big.stability.solves]
+
+
+def test_spread_forces_are_an_equilibrium_inside_the_cones():
+    parts = tower(4, 2.0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.4))
+    contacts = run_analysis(Assembly(parts), require_fixed=True).contacts
+    plain, wm = build_wrench(asm, contacts), build_friction_wrench(asm, contacts)
+    c0, _ = equilibrium_forces(plain, Tolerances(), [])
+    c = spread_forces(wm, c0)
+    assert np.all(c >= 0)
+    assert np.linalg.norm(wm.W @ c + wm.g) <= 1e-12 * np.linalg.norm(wm.g)
+
+
+def test_locked_parts_and_restricted_zero_work_match_the_full_lp():
+    """Box B0 on the floor with friction is locked; B1 on it has Friction = 0 and slides
+    freely: the restricted LP finds the same moving part as the LP over every part."""
+    parts = tower(2, friction_top=0.0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances()
+    contacts = run_analysis(Assembly(parts), require_fixed=True).contacts
+    wm = build_friction_wrench(asm, contacts)
+    c = spread_forces(wm, equilibrium_forces(build_wrench(asm, contacts), tol, [])[0])
+    assert locked_parts(contacts, wm, c, tol) == {1}
+    solves: list = []
+    assert zero_work_with_forces(asm, contacts, wm, c, tol, solves) == zero_work_parts(wm, tol, []) == [2]
+    assert all(s["variables"] == 6 for s in solves)  # only B1's velocity is unknown
+
+
+def test_two_loaded_points_do_not_lock_a_contact():
+    """Loaded edges at two points leave the turn about the line through them: rank 5."""
+    parts = tower(1)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances()
+    contacts = run_analysis(Assembly(parts), require_fixed=True).contacts
+    wm = build_friction_wrench(asm, contacts)
+    c = np.zeros(wm.n_columns)
+    assert locked_parts(contacts, wm, c + 1.0, tol) == {1}
+    two = np.isin(wm.column_point, [0, 1])
+    c[two] = 1.0
+    assert locked_parts(contacts, wm, c, tol) == set()
+    # A third point off that line locks it again.
+    c[wm.column_point == 2] = 1.0
+    assert locked_parts(contacts, wm, c, tol) == {1}

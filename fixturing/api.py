@@ -488,6 +488,8 @@ def _fixture_quality(res, between, syn, backend, loads=()):
 
     With process loads the expected-force metric (largest fixel or contact
     force needed for each load, on top of nothing else) is added per part.
+    Friction: each contact's coefficient (parts' pair, fixels' own) and the
+    run's cone edges, as in the analysis.
     """
     from .core.fixture_quality import QUALITY_MAX_PARTS, fixture_quality
 
@@ -498,9 +500,13 @@ def _fixture_quality(res, between, syn, backend, loads=()):
     for k, ld in enumerate(loads, 1):
         per_part.setdefault(res.assembly.index(ld.part), []).append(
             (ld.name or f"load {k}", ld.force, ld.moment, ld.at))
+    from .core.friction import contact_coefficients
+
     elem = [c for e in getattr(syn, "elements", None) or [] for c in e.contacts()]
-    q = fixture_quality(res.assembly, between + [f.contact() for f in syn.fixels] + elem, detail=False,
-                        loads=per_part or None, backend=backend)
+    contacts = between + [f.contact() for f in syn.fixels] + elem
+    fr = res.assembly.friction
+    q = fixture_quality(res.assembly, contacts, detail=False, loads=per_part or None, backend=backend,
+                        mu=contact_coefficients(res.assembly.parts, contacts, fr), edges=fr.edges)
     res.timings["quality"] = time.perf_counter() - t0
     return q
 

@@ -112,6 +112,18 @@ def _reduce(points: np.ndarray) -> np.ndarray:
         return points
 
 
+def _not_spanning(G: np.ndarray) -> str:
+    """Why the columns of ``G`` (6, m) do not positively span R^6, or ``""`` when they do."""
+    from .closure import MARGIN_TOL, RANK_TOL, positive_span_margin
+
+    s = np.linalg.svd(G, compute_uv=False) if G.shape[1] else np.zeros(0)
+    if G.shape[1] < 7 or int(np.sum(s > RANK_TOL * max(float(s.max()), 1.0))) < 6:
+        return "the wrenches do not span six dimensions"
+    if positive_span_margin(G) <= MARGIN_TOL:
+        return "the origin is not inside the wrench hull"
+    return ""
+
+
 def epsilon_linf(cw: ContactWrenches) -> Epsilon:
     """Ferrari-Canny epsilon with every contact normal force at most 1.
 
@@ -127,6 +139,12 @@ def epsilon_linf(cw: ContactWrenches) -> Epsilon:
     -------
     Epsilon
     """
+    outside = _not_spanning(cw.G)
+    if outside:
+        # 0 lies inside the Minkowski sum exactly when the primitive wrenches
+        # positively span R^6; on its boundary (a box resting on a floor, with
+        # or without friction) the largest ball has radius 0.
+        return Epsilon(0.0, "Linf", cw.length, None, outside)
     if cw.n_contacts > LINF_MAX_CONTACTS:
         return Epsilon(float("nan"), "Linf", cw.length, None,
                        f"not computed for more than {LINF_MAX_CONTACTS} contact points")

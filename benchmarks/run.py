@@ -41,6 +41,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from fixturing.core import synthesis as synthesis_module  # noqa: E402
+from fixturing.core.budget import run_deadline  # noqa: E402
 from fixturing.core.model import Assembly  # noqa: E402
 from fixturing.core.pipeline import run_analysis  # noqa: E402
 from fixturing.core.polyhedron import box_part  # noqa: E402
@@ -625,14 +626,21 @@ def bench_mip(sizes: list[int], time_limit: float) -> list[dict]:
     for n in sizes:
         asm, res, between, cand, t_an, t_cand = prepare(tower(n, topple=True))
         settings = SynthesisSettings(mode="gravity", fewest=True, time_limit=time_limit)
-        syn, t_verify = run_synthesis(asm, res, between, cand, settings)
+        # As fixture --fewest: the time limit is the synthesis' deadline.
+        with run_deadline(time_limit):
+            syn, t_verify = run_synthesis(asm, res, between, cand, settings)
         mip = [s for s in syn.solves if s.get("integers")]
         m = mip[0] if mip else {}
+        heur = [s for s in syn.solves if "rounding" in str(s.get("lp"))]
         row = {"n": n, "parts": len(asm.parts), "verdict": res.verdict, "regions": len(cand.regions),
                "candidates_seconds": t_cand, "mip_seconds": m.get("seconds"), "mip_status": m.get("status"),
                "variables": m.get("variables"), "integers": m.get("integers"), "rows": m.get("rows"),
                "synthesis_seconds": syn.seconds, "fixels": len(syn.fixels), "lp_fixels": syn.lp_fixel_count,
                "mip_gap": float(syn.mip_gap), "verified": bool(syn.ok), "message": syn.message,
+               "heuristic_seconds": heur[0]["seconds"] if heur else None,
+               "heuristic_steps": heur[0].get("steps") if heur else None,
+               "start_fixels": m.get("start_fixels"), "cuts": m.get("cuts"),
+               "cpu_synthesis": CPU.get("synthesis"),
                "time_limit": time_limit, "solves": syn.solves}
         results.append(row)
         emit(f"  MIP tower N={n}: {row['regions']} regions, {fmt(row['mip_seconds'])} s, "
@@ -641,9 +649,10 @@ def bench_mip(sizes: list[int], time_limit: float) -> list[dict]:
 
 
 def print_mip(results: list[dict]) -> None:
-    headers = ["N", "regions", "binaries", "MIP s", "status", "total s", "fixels MIP", "fixels LP", "MIP gap",
-               "verified"]
-    rows = [[r["n"], r["regions"], r["integers"], r["mip_seconds"], r["mip_status"], r["synthesis_seconds"],
+    headers = ["N", "regions", "binaries", "heuristic s", "start fixels", "MIP s", "status", "total s",
+               "CPU s", "fixels", "fixels LP", "gap", "verified"]
+    rows = [[r["n"], r["regions"], r["integers"], r.get("heuristic_seconds"), r.get("start_fixels"),
+             r["mip_seconds"], r["mip_status"], r["synthesis_seconds"], r.get("cpu_synthesis"),
              r["fixels"], r["lp_fixels"], r["mip_gap"], r["verified"]] for r in results]
     limit = results[0]["time_limit"] if results else 0
     emit(table(f"Fewest fixels (MIP, gravity mode, toppling tower, time limit {limit:g} s; "
@@ -762,9 +771,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="sizes 10 100 only; MIP up to N = 20 with a 5 s limit")
     ap.add_argument("--analysis-sizes", type=int, nargs="+", default=None,
                     help="sizes of the analysis benchmark (default: the sizes plus 10000 in a full run)")
-    ap.add_argument("--mip-sizes", type=int, nargs="+", default=[2, 5, 10, 20, 50],
+    ap.add_argument("--mip-sizes", type=int, nargs="+", default=[2, 5, 10, 20, 50, 60],
                     help="tower sizes of the fewest-fixel benchmark")
-    ap.add_argument("--mip-time-limit", type=float, default=None, help="MIP time limit in s (default 20, quick 5)")
+    ap.add_argument("--mip-time-limit", type=float, default=None, help="MIP time limit in s (default 30, the CLI's; quick 5)")
     ap.add_argument("--budget", type=float, default=60.0,
                     help="seconds a non-gravity mode at N >= 1000 may take (estimated from the gravity run)")
     ap.add_argument("--repeat", type=int, default=3,
@@ -780,7 +789,7 @@ def main(argv: list[str] | None = None) -> int:
     analysis_sizes = sorted(set(args.analysis_sizes or (
         sizes + ([10000] if not args.quick and args.sizes is None else []))))
     mip_sizes = sorted(set(args.mip_sizes if not args.quick else [n for n in args.mip_sizes if n <= 20]))
-    mip_limit = args.mip_time_limit if args.mip_time_limit is not None else (5.0 if args.quick else 20.0)
+    mip_limit = args.mip_time_limit if args.mip_time_limit is not None else (5.0 if args.quick else 30.0)
     parts = args.only or ["analysis", "synthesis", "mip", "friction"]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

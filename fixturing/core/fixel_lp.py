@@ -536,13 +536,20 @@ class _Problem:
             rows.extend(r0 + nz); cols.extend([col] * len(nz)); vals.extend(vec[nz])
 
         base = self.wm.n_columns
-        for k, reg in enumerate(self.regions):
-            r0 = self.wm.row_of_part[reg.part]
-            com = self.assembly.parts[reg.part].com
-            n = reg.normal
-            put(r0, base + k, point_columns(reg.origin[None], n, com, self.L)[:, 0])
-            put(r0 + 3, base + nr + k, np.cross(reg.e1, n))
-            put(r0 + 3, base + 2 * nr + k, np.cross(reg.e2, n))
+        if nr:
+            # All regions at once (the same arithmetic as point_columns, row by row).
+            r0 = np.array([self.wm.row_of_part[reg.part] for reg in self.regions])
+            com = np.array([self.assembly.parts[reg.part].com for reg in self.regions], dtype=float)
+            n = np.array([reg.normal for reg in self.regions], dtype=float)
+            origin = np.array([reg.origin for reg in self.regions], dtype=float)
+            e1 = np.array([reg.e1 for reg in self.regions], dtype=float)
+            e2 = np.array([reg.e2 for reg in self.regions], dtype=float)
+            k = np.arange(nr)
+            for off, col, block in ((0, base + k, np.hstack([n, np.cross(origin - com, n) / self.L])),
+                                    (3, base + nr + k, np.cross(e1, n)),
+                                    (3, base + 2 * nr + k, np.cross(e2, n))):
+                i, j = np.nonzero(block)
+                rows.extend(r0[i] + off + j); cols.extend(col[i]); vals.extend(block[i, j])
         sbase = base + 3 * nr
         ke = self.edges
         for k, smp in enumerate(self.samples):

@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from shapely.geometry import LineString, MultiPoint, MultiPolygon, Point, Polygon
 from shapely.geometry import box as shp_box
-from shapely.geometry.polygon import orient
 from shapely.ops import unary_union
 from shapely.validation import make_valid
 
@@ -346,6 +345,20 @@ def _merge_convex(slabs: list[list[Polygon]], convexity: float) -> list[Polygon]
     return done + open_
 
 
+def _ccw(piece: Polygon) -> tuple[Polygon, np.ndarray]:
+    """A convex piece oriented counter-clockwise, and its ring without the closing point.
+
+    The same polygon as ``orient(piece, 1.0)`` (a reversed ring keeps its
+    first point), decided by one shoelace sum instead of shapely's Python loop.
+    """
+    full = np.asarray(piece.exterior.coords)
+    x, y = full[:, 0], full[:, 1]
+    if float(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1])) < 0:
+        full = full[::-1]
+        piece = Polygon(full, [ring.coords for ring in piece.interiors])
+    return piece, full[:-1]
+
+
 def _halfplanes(ring: np.ndarray) -> np.ndarray:
     """``(a_s, a_t, b)`` rows for a counter-clockwise convex ring."""
     rows = []
@@ -410,7 +423,8 @@ def build_candidates(
             if not _approach_ok(face.normal, settings.approach):
                 cs.excluded[key] = "approach direction not allowed"
                 continue
-            open_poly = _face_polygon(face)
+            face_poly = _face_polygon(face)
+            open_poly = face_poly
             patches = _contact_patches(face, i, by_part.get(i, []), gap, tol)
             if patches is not None:
                 open_poly = open_poly.difference(patches)
@@ -421,7 +435,7 @@ def build_candidates(
             shadow = _shadow(face, i, assembly, clearance, gap, tol, prism, bboxes)
             if shadow is not None:
                 open_poly = open_poly.difference(shadow)
-            size = float(np.sqrt(max(_face_polygon(face).area, 0.0)))
+            size = float(np.sqrt(max(face_poly.area, 0.0)))
             shrink = settings.tip_radius + settings.margin * size
             if shrink > 0:
                 open_poly = open_poly.buffer(-shrink, join_style=2)
@@ -431,8 +445,7 @@ def build_candidates(
                     if settings.tip_radius > 0 else "")
                 continue
             for piece in convex_pieces(open_poly, tol.convexity):
-                piece = orient(piece, 1.0)
-                ring = np.asarray(piece.exterior.coords)[:-1]
+                piece, ring = _ccw(piece)
                 if len(ring) < 3 or piece.area <= gap * gap:
                     continue
                 c2 = np.asarray(piece.centroid.coords)[0]

@@ -226,10 +226,14 @@ def element_pairs(assembly: Assembly, candidates: CandidateSet, kinds=("line", "
         raise InputError(f"a configuration range needs at least one piece, got {pieces}")
     out: list[ElementPair] = []
     for k, reg in enumerate(candidates.regions):
+        ring = clean_ring(reg, tol.gap)
+        size = assembly.parts[reg.part].size
+        if len(ring) < 3 or _width(ring) < tol.element_width * size:
+            continue  # a sliver: no plate or bar there
         if "plane" in kinds:
-            out.append(_plane_pair(reg, k, plane_form))
+            out.append(_plane_pair(reg, k, plane_form, ring))
         if "line" in kinds:
-            out.extend(_bar_pairs(reg, k, pieces, tol.gap))
+            out.extend(_bar_pairs(reg, k, pieces, tol.gap, ring))
     if "line" in kinds:
         by_face: dict[tuple[int, str], list] = {}
         for s in candidates.samples:
@@ -243,8 +247,55 @@ def element_pairs(assembly: Assembly, candidates: CandidateSet, kinds=("line", "
     return out
 
 
-def _plane_pair(reg: Region, k: int, form: str) -> ElementPair:
-    ring = reg.polygon
+def clean_ring(reg: Region, gap: float) -> np.ndarray:
+    """The region as the convex polygon of its half-planes, without repeated corners.
+
+    The half-planes are what a fixel must satisfy (and what verification
+    checks); a region's own ring may carry near-duplicate corners whose
+    tiny edges give the half-planes a slightly different polygon.
+    """
+    ring = np.asarray(reg.polygon, float)
+    lo, hi = ring.min(0), ring.max(0)
+    pad = float((hi - lo).max()) + 1.0
+    poly = [np.array([lo[0] - pad, lo[1] - pad]), np.array([hi[0] + pad, lo[1] - pad]),
+            np.array([hi[0] + pad, hi[1] + pad]), np.array([lo[0] - pad, hi[1] + pad])]
+    for a0, a1, b in reg.halfplanes:
+        a = np.array([a0, a1])
+        out = []
+        for i, p in enumerate(poly):
+            q = poly[(i + 1) % len(poly)]
+            dp, dq = a @ p - b, a @ q - b
+            if dp <= 0:
+                out.append(p)
+            if (dp < 0 < dq) or (dq < 0 < dp):
+                out.append(p + (q - p) * (dp / (dp - dq)))
+        poly = out
+        if len(poly) < 3:
+            return np.zeros((0, 2))
+    keep: list[np.ndarray] = []
+    for p in poly:
+        if not keep or np.linalg.norm(p - keep[-1]) > gap:
+            keep.append(p)
+    if len(keep) > 1 and np.linalg.norm(keep[0] - keep[-1]) <= gap:
+        keep.pop()
+    return np.array(keep).reshape(-1, 2)
+
+
+def _width(ring: np.ndarray) -> float:
+    """Smallest width of a convex polygon (over its edge directions)."""
+    best = np.inf
+    for i in range(len(ring)):
+        e = ring[(i + 1) % len(ring)] - ring[i]
+        ln = float(np.linalg.norm(e))
+        if ln <= 0:
+            continue
+        n = np.array([-e[1], e[0]]) / ln
+        d = (ring - ring[i]) @ n
+        best = min(best, float(np.abs(d).max()))
+    return best if np.isfinite(best) else 0.0
+
+
+def _plane_pair(reg: Region, k: int, form: str, ring: np.ndarray) -> ElementPair:
     if form == "pins":
         ring = _largest_triangle(ring)
     elif form != "plate":
@@ -302,10 +353,9 @@ def _chord(ring: np.ndarray, u: np.ndarray, w: np.ndarray, q: float):
     return pts[int(np.argmin(s))], pts[int(np.argmax(s))]
 
 
-def _bar_pairs(reg: Region, k: int, pieces: int, gap: float) -> list[ElementPair]:
+def _bar_pairs(reg: Region, k: int, pieces: int, gap: float, ring: np.ndarray) -> list[ElementPair]:
     """Locator bar edges on a region: chords along each of its two main directions."""
     out = []
-    ring = reg.polygon
     for u in _directions(ring):
         w = np.array([-u[1], u[0]])
         lo, hi = float((ring @ w).min()), float((ring @ w).max())
@@ -385,11 +435,22 @@ def configuration_columns(assembly: Assembly, part: int, config: Configuration, 
     ``L``.  Each column has normal component 1 (a coefficient is a normal force).
     """
     com = assembly.parts[part].com
-    cols = []
-    for p, n in zip(config.points, config.normals):
-        E = cone_edges(n, mu, edges, inscribed, first=assembly.gravity)
-        cols.append(np.vstack((E.T, (np.cross(p - com, E) / L).T)))
-    return np.hstack(cols)
+    P = np.asarray(config.points, float) - com
+    N = np.asarray(config.normals, float)
+    if mu <= 0:
+        N = N / np.linalg.norm(N, axis=1)[:, None]
+        return np.vstack((N.T, (np.cross(P, N) / L).T))
+    # Each point's cone edges (one cone per distinct normal), point by point.
+    cache: dict[tuple, np.ndarray] = {}
+    E = []
+    for n in N:
+        key = tuple(np.round(n, 12))
+        if key not in cache:
+            cache[key] = cone_edges(n, mu, edges, inscribed, first=assembly.gravity)
+        E.append(cache[key])
+    E = np.vstack(E)
+    Pk = np.repeat(P, E.shape[0] // len(P), axis=0)
+    return np.vstack((E.T, (np.cross(Pk, E) / L).T))
 
 
 def reaction_set(assembly: Assembly, pair: ElementPair, L: float, mu: float = 0.0,
@@ -504,13 +565,15 @@ class _Columns:
             asm, pr = self.assembly, self.pairs[i]
             fr = asm.friction
             r0 = prob.wm.row_of_part[pr.part]
-            out = []
-            for cfg in pr.configs:
-                B = configuration_columns(asm, pr.part, cfg, prob.L, fr.fixel_mu, fr.edges, fr.inscribed)
-                if prob.wm.row_scale is not None:
-                    B = B * prob.wm.row_scale[r0:r0 + 6, None]
-                out.append(B)
-            self.cache[i] = out
+            # All configurations of the pair at once, then split.
+            allc = Configuration(np.vstack([c.points for c in pr.configs]),
+                                 np.vstack([c.normals for c in pr.configs]), 0.0)
+            B = configuration_columns(asm, pr.part, allc, prob.L, fr.fixel_mu, fr.edges, fr.inscribed)
+            if prob.wm.row_scale is not None:
+                B = B * prob.wm.row_scale[r0:r0 + 6, None]
+            per = B.shape[1] // len(allc.points)
+            cuts = np.cumsum([len(c.points) * per for c in pr.configs])[:-1]
+            self.cache[i] = np.split(B, cuts, axis=1)
         return self.cache[i]
 
 

@@ -74,6 +74,9 @@ class Tolerances:
     region_slack : float
         Verification accepts a fixel this fraction of its part's size (at
         least 1 mm) outside its region's boundary.
+    element_width : float
+        A line or plane element needs a candidate region at least this
+        fraction of its part's size wide (no plate on a sliver).
     patch_depth_factor : float
         Contact points within this many gaps (plus ``unit_zero`` mm) of a
         face's plane belong to its contact patch (a patch may span parallel
@@ -138,6 +141,7 @@ class Tolerances:
     friction_round_off: float = 1e-9
     support_force: float = 1e-6
     lock_rank: float = 1e-6
+    element_width: float = 1e-3
 
     def resolved(self, model_size: float) -> "Tolerances":
         """Fill in the size-relative defaults for a model of ``model_size`` mm.

@@ -138,3 +138,22 @@ def test_closure_reads_elements_from_the_json_and_the_saved_document(doc, tmp_pa
         q = json.loads((out / "c.json").read_text())
         assert q["fixel_count"] == sum(len(e["points_mm"]) for e in data["elements"])
         assert q["parts"]["Block"]["closure"] is True, q["parts"]["Block"]
+
+
+def test_bundled_example_with_elements_is_verified():
+    """The table and boxes of seed 000: plates on its faces hold it as the fixels do
+    (the same gravity forces), and no plate or bar sits on a sliver region."""
+    src = ROOT / "resources" / "examples" / "table_and_boxes.FCStd"
+    pts = fx.fixture_path(src, mode="gravity")
+    els = fx.fixture_path(src, mode="gravity", elements=["line", "plane"])
+    assert pts.synthesis.ok and els.synthesis.ok, els.synthesis.message
+    assert els.synthesis.total_force == pytest.approx(pts.synthesis.total_force, rel=1e-6)
+    asm = els.analysis.assembly
+    for e in els.synthesis.elements:
+        size = asm.parts[e.part].size
+        assert np.ptp(e.points, axis=0).max() > 1e-3 * size
+        if e.kind == "plane":  # a plate, not a sliver: wide across its longest side too
+            d = e.points - e.points[0]
+            k = int(np.argmax(np.linalg.norm(d, axis=1)))
+            u = d[k] / np.linalg.norm(d[k])
+            assert np.linalg.norm(d - np.outer(d @ u, u), axis=1).max() > 1e-3 * size

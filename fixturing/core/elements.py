@@ -537,9 +537,21 @@ def synthesize_elements(problem: fixel_lp.FixelProblem, settings: SynthesisSetti
         res, case = relax
         nothing_new = not any(_extract(problem, case, res.x, pairs))
         if not nothing_new and (settings.fewest or not _realisable(case, res.x, pairs, tol.fixel_force)):
+            relax_case = case
             res, case = _solve(problem, cand, pairs, free_pairs, problem.contacts + extra, kept_f, g,
                                settings, busy, integer=True, columns=columns)
             solves.append(fixel_lp._stat(name, res))
+            if not res.ok and res.status not in lp.NO_FEASIBLE_POINT_IF_BOUNDED:
+                # The MIP stopped without an answer (time limit): round the
+                # reaction-set LP's answer instead, its strongest configuration
+                # of each region or cylinder, and solve the LP over those.
+                only, also_busy = _strongest(relax_case, relax[0].x, pairs)
+                res, case = _solve(problem, cand, pairs, list(only), problem.contacts + extra, kept_f,
+                                   g, settings, busy | also_busy, integer=False, columns=columns,
+                                   only=only)
+                solves.append(fixel_lp._stat(f"{name} (rounded)", res))
+                if res.ok and not _realisable(case, res.x, pairs, tol.fixel_force):
+                    res = replace(res, status="error", x=None, detail="rounding left a pair split")
         if not res.ok:
             return _failed(problem, settings, solves, kept_f, kept_e, name, res, t_start,
                            "no choice of one configuration per element holds it")
@@ -577,9 +589,37 @@ class _Columns:
         return self.cache[i]
 
 
+def _strongest(case: _Case, x: np.ndarray, pairs) -> tuple[dict, set]:
+    """Per region or cylinder, the configuration (or point fixel) the LP loads most.
+
+    Returns the pairs with their one configuration kept, and the regions
+    whose point fixel gives way to an element.
+    """
+    best: dict = {}
+    for (i, j), cc in zip(case.cfg_of, case.cfg_cols):
+        pr = pairs[i]
+        key = ("r", pr.region) if pr.region >= 0 else ("f", pr.part, pr.face)
+        f = float(x[cc].sum())
+        if f > best.get(key, (0.0, None))[0]:
+            best[key] = (f, (i, j))
+    pts = {("r", rid): float(x[case.base + k]) for k, rid in enumerate(case.prob.region_ids)}
+    only: dict[int, set[int]] = {}
+    busy: set[int] = set()
+    for key, (f, (i, j)) in best.items():
+        if pts.get(key, 0.0) >= f:
+            continue  # the point fixel carries more here
+        only.setdefault(i, set()).add(j)
+        if key[0] == "r":
+            busy.add(key[1])
+    return only, busy
+
+
 def _solve(problem, cand, pairs, free_pairs, contacts, kept_f, g, settings, busy, integer: bool,
-           columns: _Columns):
-    """The reaction-set LP (``integer=False``) or the one-configuration MIP of one load case."""
+           columns: _Columns, only: dict | None = None):
+    """The reaction-set LP (``integer=False``) or the one-configuration MIP of one load case.
+
+    ``only``: pair index -> the configurations allowed (default all).
+    """
     asm = problem.assembly
     prob = fixel_lp._Problem(asm, contacts, cand, kept_f, settings.grid_spacing)
     c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns = fixel_lp._case_problem(
@@ -597,6 +637,8 @@ def _solve(problem, cand, pairs, free_pairs, contacts, kept_f, g, settings, busy
             continue
         r0 = prob.wm.row_of_part[pr.part]
         for j, B in enumerate(columns(i, prob)):
+            if only is not None and j not in only.get(i, ()):
+                continue
             rr, cc = np.nonzero(B)
             rows.append(rr + r0); cols.append(cc + col); vals.append(B[rr, cc])
             cfg_cols.append(np.arange(col, col + B.shape[1]))

@@ -454,12 +454,13 @@ def _verification_section(syn) -> str:
     verdict_ok = ver.verdict == STABLE or (ver.verdict == NEUTRAL and not still_free)
     verdict_text = ver.verdict if ver.verdict != NEUTRAL else "neutral (level sliding only)" if verdict_ok else "neutral"
     resid_ok = math.isfinite(ver.residual) and ver.residual <= 1e-6
+    what = " and element" if getattr(syn, "elements", None) else ""
     checks = [
         ("stability with the fixels", verdict_text, verdict_ok),
         ("equilibrium residual", _num(ver.residual, ".3g"), resid_ok),
         ("load cases held", f"{ver.cases_held} of {ver.cases_total}", ver.cases_held == ver.cases_total),
-        ("every fixel on its face", "yes" if ver.on_face else "no", ver.on_face),
-        ("every fixel inside its region", "yes" if ver.in_region else "no", ver.in_region),
+        (f"every fixel{what} on its face", "yes" if ver.on_face else "no", ver.on_face),
+        (f"every fixel{what} inside its region", "yes" if ver.in_region else "no", ver.in_region),
         ("overall", "verified" if ver.ok else "not verified", ver.ok),
     ]
     rows = "".join(f"<tr><td>{_e(a)}</td><td>{_e(b)}</td><td>{_pass(c)}</td></tr>" for a, b, c in checks)

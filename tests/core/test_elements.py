@@ -356,3 +356,15 @@ def test_element_check_shares_no_code_with_the_formulation():
     names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     names |= {n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     assert not {"fixel_lp", "elements", "synthesis"} & {m.rsplit(".", 1)[-1] for m in names}
+
+
+def test_mip_without_an_answer_falls_back_to_the_rounded_reaction_set_lp():
+    """A time limit too short for any MIP answer: the reaction-set LP's strongest
+    configuration per region is taken and the fixture still verified."""
+    asm, tol, contacts, cand = _setup([_box()], friction=FrictionSettings(fixel_mu=0.5, edges=4))
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="immobilise", elements=("line", "plane"),
+                                                                 fewest=True, time_limit=1e-6))
+    names = [s["lp"] for s in syn.solves]
+    assert any(n.endswith("(rounded)") for n in names), names
+    assert syn.ok, syn.message
+    assert len({e.region for e in syn.elements}) == len(syn.elements)

@@ -372,7 +372,7 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
                  loads: Sequence = (), quality: bool = False,
                  friction: float | None = None, fixel_friction: float | None = None,
                  cone_edges: int | None = None, part_options: PartOptions | None = None,
-                 elements: Sequence[str] | None = None) -> Run:
+                 elements: Sequence[str] | None = None, grid_spacing: float | None = None) -> Run:
     """Analyse, and when the assembly does not stand, synthesise a fixture.
 
     Parameters
@@ -410,6 +410,9 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     elements : sequence of str, optional
         Fixture element kinds: ``point``, ``line``, ``plane`` (default
         point fixels only; :mod:`fixturing.core.elements`).
+    grid_spacing : float, optional
+        mm between the candidate fixel points of a region when the fixels
+        have friction (default, or 0: a quarter of the region's extent).
 
     Returns
     -------
@@ -430,6 +433,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
                                   else disturbance, minimum=0.0)
     time_limit = validate.number("time_limit", prefs["time_limit"] if time_limit is None
                                  else time_limit, unit="s", positive=True)
+    grid_spacing = validate.number("grid_spacing", 0.0 if grid_spacing is None else grid_spacing,
+                                   unit="mm", minimum=0.0)
     if mode == "loads" and not loads:
         raise InputError("--mode loads needs at least one --load PART FX FY FZ")
     settings = SynthesisSettings(
@@ -437,7 +442,7 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
         disturbance=prefs["disturbance"] if disturbance is None else disturbance,
         time_limit=prefs["time_limit"] if time_limit is None else time_limit,
         margin=float(margin or 0.0), loads=tuple(loads),
-        elements=tuple(elements) if elements else ("point",),
+        elements=tuple(elements) if elements else ("point",), grid_spacing=float(grid_spacing),
     )
     tip = validate.number("tip_radius", prefs["tip_radius"] if tip_radius is None else tip_radius,
                           unit="mm", minimum=0.0)
@@ -468,6 +473,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
             "disturbance": settings.disturbance, "fixed": list(fixed)}
     if margin:
         opts["margin_mm"] = float(margin)
+    if grid_spacing:
+        opts["grid_spacing_mm"] = float(grid_spacing)
     if tuple(settings.elements) != ("point",):
         opts["elements"] = list(settings.elements)
     if loads:

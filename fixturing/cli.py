@@ -123,6 +123,9 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--tip-radius", type=float, default=None, metavar="MM", help="fixel tip radius")
     f.add_argument("--clearance", type=float, default=None, metavar="MM",
                    help="free approach length along the face normal")
+    f.add_argument("--grid-spacing", type=float, default=None, metavar="MM",
+                   help="with --fixel-friction: spacing of the candidate fixel points in each face "
+                        "region (default: a quarter of the region's extent)")
     f.add_argument("--disturbance", type=float, default=None, metavar="FRACTION",
                    help="robust mode: disturbance as a fraction of each part's weight (default 0.1)")
     f.add_argument("--save", type=Path, default=None, metavar="OUT.FCStd",
@@ -367,7 +370,7 @@ def _fixture(api, args) -> int:
         "forbid": args.forbid, "approach": args.approach, "mode": args.mode,
         "fewest": args.fewest, "tip_radius": args.tip_radius, "clearance": args.clearance,
         "disturbance": args.disturbance, "time_limit": args.time_limit, "quality": True,
-        "elements": args.elements,
+        "elements": args.elements, "grid_spacing": args.grid_spacing,
     })
     if args.margin is not None:
         opts["margin"] = args.margin

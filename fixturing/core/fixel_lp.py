@@ -892,7 +892,23 @@ def _gravity_forces(assembly, contacts, fixels, g, backend, solves) -> list[Fixe
         per = np.bincount(owner[mine], weights=np.maximum(res.x[mine], 0.0), minlength=len(fixels))
         for f, c in zip(fixels, per):
             f.force = float(c * wm.force_scale) if c > 0 else 0.0
+        if wm.frictional:
+            _fixel_friction_forces(wm, owner, np.maximum(res.x, 0.0), fixels, assembly.friction.fixel_mu)
     return fixels
+
+
+def _fixel_friction_forces(wm, owner, x, fixels, mu) -> None:
+    """Tangential force (N) and utilisation ``|f_t| / (mu f_n)`` of each fixel from its cone columns."""
+    mine = owner >= 0
+    vec = np.zeros((len(fixels), 3))
+    for k in range(3):
+        vec[:, k] = np.bincount(owner[mine], weights=x[mine] * wm.edge_force[mine, k], minlength=len(fixels))
+    vec *= wm.force_scale
+    for f, v in zip(fixels, vec):
+        fn = float(v @ f.normal)
+        ft = float(np.linalg.norm(v - fn * f.normal))
+        f.tangential = ft if ft > 1e-9 * max(abs(fn), 1e-300) else 0.0
+        f.utilisation = f.tangential / (mu * fn) if (mu > 0 and fn > 0) else 0.0
 
 
 def _unheld_parts(assembly, contacts, candidates, g, settings, backend, kept) -> list[int]:

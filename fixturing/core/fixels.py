@@ -42,6 +42,12 @@ class Fixel:
         Index of the candidate region (-1 for a sampled point).
     st : (2,) array
         Plane coordinates in the region (NaN for samples).
+    tangential : float or None
+        With friction: the tangential part (N) of the fixel's force in the
+        gravity case (``force`` is its normal part); None when frictionless.
+    utilisation : float or None
+        With friction: ``tangential / (fixel mu * force)`` (0 for a purely
+        normal force); None when frictionless.
     """
 
     part: int
@@ -51,6 +57,8 @@ class Fixel:
     force: float
     region: int
     st: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
+    tangential: float | None = None
+    utilisation: float | None = None
 
     def contact(self) -> Contact:
         """The fixel as a point contact with the fixture (``b = -1``)."""

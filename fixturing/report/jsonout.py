@@ -192,6 +192,14 @@ def write_json(data: dict, path: str | Path) -> Path:
     return path
 
 
+def _fixel_friction(before: AnalysisResult, f) -> dict:
+    """A fixel's friction fields: coefficient, tangential force and utilisation (with friction only)."""
+    if before.assembly.frictionless:
+        return {}
+    return {"mu": before.assembly.friction.fixel_mu, "tangential_N": _r(getattr(f, "tangential", None), 9),
+            "utilisation": _r(getattr(f, "utilisation", None), 9)}
+
+
 def fixture_dict(before: AnalysisResult, syn, settings: dict | None = None) -> dict:
     """The analysis plus the fixture as a JSON-ready dictionary.
 
@@ -223,7 +231,7 @@ def fixture_dict(before: AnalysisResult, syn, settings: dict | None = None) -> d
             {"part": parts[f.part].name, "label": parts[f.part].label, "face": f.face,
              "face_text": describe_face(before.assembly, parts[f.part], f.face),
              "point_mm": _r(f.point), "normal": _r(f.normal), "force_N": _r(f.force, 9),
-             "region": f.region, "st_mm": _r(f.st)}
+             "region": f.region, "st_mm": _r(f.st), **_fixel_friction(before, f)}
             for f in syn.fixels
         ],
         "rejected_fixels": [

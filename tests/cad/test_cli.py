@@ -509,3 +509,24 @@ def test_friction_option_holds_a_box_on_a_slope_and_is_reported(tmp_path):
 ])
 def test_bad_friction_options_fail_in_one_line(stable_file, option, value, word):
     assert_clean_failure(cli("analyze", stable_file, option, value), word)
+
+
+def test_grid_spacing_option_places_frictional_fixels_on_the_grid(tmp_path):
+    """A crate on a 20 deg ramp, no friction at the ramp, fixels with mu = 0.5 on
+    candidate points 2.5 mm apart: the spacing reaches the run's settings and each
+    fixel reports its tangential force and utilisation, within its cone."""
+    path = save(tmp_path / "slope.FCStd", _slope)
+    out = tmp_path / "f.json"
+    proc = cli("fixture", path, "--mode", "gravity", "--fixel-friction", 0.5, "--grid-spacing", 2.5,
+               "--json", out)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    assert data["settings"]["grid_spacing_mm"] == 2.5
+    assert data["fixels"]
+    for f in data["fixels"]:
+        assert f["mu"] == 0.5 and 0.0 <= f["utilisation"] <= 1.0 + 1e-6
+        assert f["tangential_N"] <= 0.5 * f["force_N"] * (1 + 1e-6) + 1e-9
+
+
+def test_bad_grid_spacing_fails_in_one_line(stable_file):
+    assert_clean_failure(cli("fixture", stable_file, "--grid-spacing", "-1"), "grid_spacing")

@@ -72,3 +72,49 @@ def test_html_shows_the_contacts_closest_to_slipping_and_the_settings(tmp_path):
     assert "Box held by friction" in page
     failing = write_analysis_html(tmp_path / "f.html", _slope(0.3), pictures=[]).read_text()
     assert "How it fails" in failing and "Box slides down on Ramp" in failing
+
+
+def _slope_fixture(fixel_mu, mu=0.0):
+    from fixturing.core.regions import RegionSettings, build_candidates
+    from fixturing.core.synthesis import SynthesisSettings, synthesize
+    from fixturing.report.jsonout import fixture_dict
+
+    R = rotation((0, 1, 0), -30.0)
+    ramp = box_part("Ramp", (200, 100, 10), (-100, -50, -10), rotation_matrix=R, pivot=(0, 0, 0), fixed=True)
+    box = box_part("Box", (10, 10, 10), (0, 0, 0), rotation_matrix=R, pivot=(0, 0, 0))
+    asm = Assembly([ramp, box], friction=FrictionSettings(mu=mu, fixel_mu=fixel_mu))
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    syn = synthesize(asm, between, cand, res.tolerances, SynthesisSettings(mode="gravity", grid_spacing=2.5))
+    assert syn.ok, syn.message
+    return box, json.loads(json.dumps(fixture_dict(res, syn), allow_nan=False))
+
+
+def test_fixture_json_gives_each_fixels_tangential_force_and_utilisation():
+    """Box on a frictionless 30 deg slope, fixels with mu = 0.5.  The ramp pushes
+    only along its normal, so the fixels carry the weight's share along the slope,
+    W sin(30 deg): the fixels' force magnitudes add up to at least that.  Each
+    fixel's force lies in its cone: utilisation = tangential / (mu normal) <= 1."""
+    box, data = _slope_fixture(0.5)
+    weight = box.mass * G
+    fixels = data["fixels"]
+    assert fixels
+    for f in fixels:
+        assert f["mu"] == 0.5 and f["tangential_N"] >= 0.0
+        assert f["tangential_N"] <= 0.5 * f["force_N"] * (1 + 1e-6) + 1e-9 * weight
+        if f["force_N"] > 0:
+            assert f["utilisation"] == pytest.approx(f["tangential_N"] / (0.5 * f["force_N"]), rel=1e-6, abs=1e-9)
+    assert any(f["tangential_N"] > 1e-6 * weight for f in fixels)  # the fixels' friction is used
+    total = sum(math.hypot(f["force_N"], f["tangential_N"]) for f in fixels)
+    assert total >= weight * 0.5 * (1 - 1e-6)
+
+
+def test_frictionless_fixels_report_no_tangential_force():
+    """Part friction 0.8 tan(30 deg) and frictionless fixels: each fixel pushes along
+    its normal only (tangential 0, utilisation 0); the ramp's friction carries part
+    of the slope's share."""
+    box, data = _slope_fixture(0.0, mu=0.8 * math.tan(math.radians(30)))
+    assert data["fixels"]
+    for f in data["fixels"]:
+        assert f["mu"] == 0.0 and f["tangential_N"] == 0.0 and f["utilisation"] == 0.0

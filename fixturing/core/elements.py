@@ -300,7 +300,7 @@ def _plane_pair(reg: Region, k: int, form: str, ring: np.ndarray) -> ElementPair
         ring = _largest_triangle(ring)
     elif form != "plate":
         raise InputError(f"unknown plane element form {form!r}: use plate or pins")
-    pts = np.array([reg.point(*st) for st in ring])
+    pts = reg.origin + ring @ np.vstack((reg.e1, reg.e2))
     return ElementPair(reg.part, reg.face, "plane", form, k,
                        [Configuration(pts, np.tile(reg.normal, (len(pts), 1)), 0.0)],
                        "the whole region" if form == "plate" else "three pins")
@@ -334,23 +334,29 @@ def _directions(ring: np.ndarray, limit: int = 2) -> list[np.ndarray]:
     return out
 
 
-def _chord(ring: np.ndarray, u: np.ndarray, w: np.ndarray, q: float):
-    """Ends of the chord ``w . p = q`` of a convex polygon (None if it misses)."""
-    d = ring @ w - q
-    pts = []
-    n = len(ring)
-    for i in range(n):
-        a, b = ring[i], ring[(i + 1) % n]
-        da, db = d[i], d[(i + 1) % n]
-        if abs(da) <= 1e-12:
-            pts.append(a)
-        if (da < -1e-12 < 1e-12 < db) or (db < -1e-12 < 1e-12 < da):
-            pts.append(a + (b - a) * (da / (da - db)))
-    if len(pts) < 2:
-        return None
-    pts = np.array(pts)
-    s = pts @ u
-    return pts[int(np.argmin(s))], pts[int(np.argmax(s))]
+def _chords(ring: np.ndarray, u: np.ndarray, w: np.ndarray, offsets: np.ndarray):
+    """Ends (m, 2) and (m, 2) of the chords ``w . p = q`` of a convex polygon, for all ``q``.
+
+    An offset the polygon does not reach gives NaN ends.
+    """
+    nxt = np.roll(ring, -1, axis=0)
+    da = (ring @ w)[None, :] - offsets[:, None]  # (m, k): edge starts
+    db = (nxt @ w)[None, :] - offsets[:, None]  # edge ends
+    eps = 1e-12
+    on = np.abs(da) <= eps
+    cross = ((da < -eps) & (db > eps)) | ((db < -eps) & (da > eps))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(cross, da / (da - db), 0.0)
+    pts = ring[None, :, :] + t[:, :, None] * (nxt - ring)[None, :, :]
+    hit = on | cross
+    s = np.where(hit, pts @ u, np.nan)
+    has = hit.sum(1) >= 2
+    m = np.arange(len(offsets))
+    i0 = np.nanargmin(np.where(has[:, None], s, 0.0), axis=1)
+    i1 = np.nanargmax(np.where(has[:, None], s, 0.0), axis=1)
+    a, b = pts[m, i0], pts[m, i1]
+    a[~has], b[~has] = np.nan, np.nan
+    return a, b
 
 
 def _bar_pairs(reg: Region, k: int, pieces: int, gap: float, ring: np.ndarray) -> list[ElementPair]:
@@ -360,12 +366,15 @@ def _bar_pairs(reg: Region, k: int, pieces: int, gap: float, ring: np.ndarray) -
         w = np.array([-u[1], u[0]])
         lo, hi = float((ring @ w).min()), float((ring @ w).max())
         configs = []
-        for q in np.linspace(0.0, 1.0, pieces + 1):
-            ends = _chord(ring, u, w, lo + q * (hi - lo))
-            if ends is None or np.linalg.norm(ends[1] - ends[0]) <= max(gap, 1e-9):
+        qs = np.linspace(0.0, 1.0, pieces + 1)
+        A, B = _chords(ring, u, w, lo + qs * (hi - lo))
+        frame = np.vstack((reg.e1, reg.e2))
+        A3, B3 = reg.origin + A @ frame, reg.origin + B @ frame
+        normals = np.tile(reg.normal, (2, 1))
+        for q, a, b, a2, b2 in zip(qs, A3, B3, A, B):
+            if not np.all(np.isfinite(a2)) or np.linalg.norm(b2 - a2) <= max(gap, 1e-9):
                 continue  # a chord shrunk to a point is a point contact, not a line
-            pts = np.array([reg.point(*ends[0]), reg.point(*ends[1])])
-            configs.append(Configuration(pts, np.tile(reg.normal, (2, 1)), float(q)))
+            configs.append(Configuration(np.array([a, b]), normals.copy(), float(q)))
         if configs:
             d3 = u[0] * reg.e1 + u[1] * reg.e2
             out.append(ElementPair(reg.part, reg.face, "line", "bar", k, configs,

@@ -109,7 +109,8 @@ def _fewest_else_lp(problem: FixelProblem, settings: SynthesisSettings, t_start:
         if _out_of_time(reserve):
             done = _finish(problem, lp_settings, seq.fixels, list(seq.solves), t_start)
             return _as_fewest(done, _NO_TIME_NOTE, done.solves, done.rejected, t_start)
-        with budget.run_deadline(budget.remaining() - reserve if budget.remaining() is not None else None):
+        left = budget.remaining()
+        with budget.run_deadline(None if left is None else max(left - reserve, budget.MIN_SOLVE_SECONDS)):
             answer = fixel_lp.fewest_joint(problem, settings, seq.fixels, seq.big_m)
         lp_count: int | None = len(seq.fixels)
         mip_solves = seq.solves + answer.solves

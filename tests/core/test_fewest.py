@@ -167,3 +167,19 @@ def test_fewest_under_a_run_deadline_gives_no_solve_more_than_the_time_left():
     mip = [s for s in syn.solves if s.get("integers")]
     # The MIP (if there was time for it) got what was left, not its own 120 s.
     assert all(s["time_limit"] < limit for s in mip)
+
+
+def test_joint_fewest_under_a_run_deadline_gets_only_the_time_left():
+    asm = _tower(3)
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    limit = 15.0
+    with budget.run_deadline(limit):
+        syn = synthesize(asm, between, cand, res.tolerances,
+                         SynthesisSettings(mode="robust", fewest=True, time_limit=120.0))
+    assert syn.ok and syn.verification.ok, syn.message
+    assert syn.verification.cases_held == syn.verification.cases_total == 13
+    joint = [s for s in syn.solves if s["lp"] == "fewest-joint"]
+    assert all(s["time_limit"] < limit for s in joint)
+    assert joint or "left no time" in syn.message

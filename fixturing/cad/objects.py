@@ -12,6 +12,86 @@ import Part
 
 RESULT_ROLE = "FixturingResult"
 
+#: Properties that documents saved before units were used stored as bare
+#: floats (N and mm): {name: (new type, unit)}.  :func:`migrate_units`
+#: converts them when such a document is opened.
+UNIT_PROPERTIES = {
+    "Force": ("App::PropertyForce", "N"),
+    "TangentialForce": ("App::PropertyForce", "N"),
+    "NormalForce": ("App::PropertyForce", "N"),
+    "TotalForce": ("App::PropertyForce", "N"),
+    "PinLength": ("App::PropertyLength", "mm"),
+    "PinRadius": ("App::PropertyLength", "mm"),
+    "ArrowLength": ("App::PropertyLength", "mm"),
+    "ArrowRadius": ("App::PropertyLength", "mm"),
+    "GapTolerance": ("App::PropertyLength", "mm"),
+    "MarkerRadius": ("App::PropertyLength", "mm"),
+}
+
+
+def quantity(value: float, unit: str):
+    """A FreeCAD quantity of ``value`` in ``unit`` (``N``, ``mm``).
+
+    FreeCAD's base unit of force is the millinewton (kg mm / s^2): a bare
+    float assigned to an ``App::PropertyForce`` would be read as mN.
+    """
+    return App.Units.Quantity(f"{float(value)!r} {unit}")
+
+
+def value_in(obj, name: str, unit: str, default: float = 0.0) -> float:
+    """A property's value in ``unit``, whether it is a quantity or a bare float (N, mm).
+
+    Parameters
+    ----------
+    obj : App.DocumentObject
+    name : str
+    unit : str
+        ``N`` or ``mm``.
+    default : float
+        When the object has no such property.
+    """
+    v = getattr(obj, name, None)
+    if v is None:
+        return float(default)
+    if hasattr(v, "getValueAs"):
+        return float(v.getValueAs(unit))
+    return float(v)
+
+
+def set_value(obj, name: str, value: float) -> None:
+    """Set a property of :data:`UNIT_PROPERTIES` from N or mm (floats in old documents)."""
+    kind = obj.getTypeIdOfProperty(name)
+    unit = UNIT_PROPERTIES[name][1]
+    setattr(obj, name, quantity(value, unit) if kind == UNIT_PROPERTIES[name][0] else float(value))
+
+
+def migrate_units(obj) -> list[str]:
+    """Turn bare-float properties of an old document into force and length properties.
+
+    The value is kept (N and mm), and so are the property's group, tooltip
+    and editor mode.
+
+    Returns
+    -------
+    list of str
+        The properties converted.
+    """
+    done = []
+    for name, (kind, unit) in UNIT_PROPERTIES.items():
+        if name not in obj.PropertiesList or obj.getTypeIdOfProperty(name) != "App::PropertyFloat":
+            continue
+        value = float(getattr(obj, name))
+        group = obj.getGroupOfProperty(name) or "Fixturing"
+        tip = obj.getDocumentationOfProperty(name) or ""
+        mode = obj.getEditorMode(name)
+        obj.removeProperty(name)
+        obj.addProperty(kind, name, group, tip)
+        setattr(obj, name, quantity(value, unit))
+        if mode:
+            obj.setEditorMode(name, mode)
+        done.append(name)
+    return done
+
 
 def _vec(v) -> App.Vector:
     return App.Vector(float(v[0]), float(v[1]), float(v[2]))
@@ -73,8 +153,9 @@ class _Proxy:
         self.loads(state)
 
     def onDocumentRestored(self, obj):
-        """Re-attach after loading."""
+        """Re-attach after loading; bare floats of old documents become quantities."""
         obj.Proxy = self
+        migrate_units(obj)
 
 
 class FixtureProxy(_Proxy):
@@ -91,8 +172,8 @@ class FixtureProxy(_Proxy):
         add("App::PropertyString", "VerdictAfter", "Fixturing", "Stability with the fixture")
         add("App::PropertyString", "Summary", "Fixturing", "The result in words")
         add("App::PropertyBool", "Verified", "Fixturing", "The fixture passed verification")
-        add("App::PropertyFloat", "TotalForce", "Fixturing", "Sum of fixel forces (N), gravity case")
-        add("App::PropertyFloat", "GapTolerance", "Fixturing", "Contact gap tolerance used (mm)")
+        add("App::PropertyForce", "TotalForce", "Fixturing", "Sum of fixel forces, gravity case")
+        add("App::PropertyLength", "GapTolerance", "Fixturing", "Contact gap tolerance used")
         obj.Role = RESULT_ROLE
 
     def execute(self, obj):
@@ -114,16 +195,17 @@ class FixelProxy(_Proxy):
         add("App::PropertyString", "Face", "Fixel", "Face of the part (FaceN)")
         add("App::PropertyVector", "Point", "Fixel", "Contact point (mm)")
         add("App::PropertyVector", "Normal", "Fixel", "Force direction, into the part")
-        add("App::PropertyFloat", "Force", "Fixel", "Force in the gravity case (N)")
-        add("App::PropertyFloat", "PinLength", "Fixel", "Drawn pin length (mm)")
-        add("App::PropertyFloat", "PinRadius", "Fixel", "Drawn pin radius (mm)")
+        add("App::PropertyForce", "Force", "Fixel", "Force in the gravity case")
+        add("App::PropertyLength", "PinLength", "Fixel", "Drawn pin length")
+        add("App::PropertyLength", "PinRadius", "Fixel", "Drawn pin radius")
         obj.setEditorMode("Point", 1)
         obj.setEditorMode("Normal", 1)
         obj.setEditorMode("Force", 1)
 
     def execute(self, obj):
         """Build the pin from the stored point and normal."""
-        obj.Shape = pin_shape(obj.Point, obj.Normal, obj.PinLength, obj.PinRadius)
+        obj.Shape = pin_shape(obj.Point, obj.Normal, value_in(obj, "PinLength", "mm"),
+                              value_in(obj, "PinRadius", "mm"))
 
 
 class MotionArrowProxy(_Proxy):
@@ -139,12 +221,58 @@ class MotionArrowProxy(_Proxy):
         add("App::PropertyVector", "Start", "Motion", "Centre of mass (mm)")
         add("App::PropertyVector", "Velocity", "Motion", "Direction of the fall (normalised)")
         add("App::PropertyVector", "AngularVelocity", "Motion", "Rotation rate (rad per unit time)")
-        add("App::PropertyFloat", "ArrowLength", "Motion", "Drawn length (mm)")
-        add("App::PropertyFloat", "ArrowRadius", "Motion", "Drawn radius (mm)")
+        add("App::PropertyLength", "ArrowLength", "Motion", "Drawn length")
+        add("App::PropertyLength", "ArrowRadius", "Motion", "Drawn radius")
 
     def execute(self, obj):
         """Build the arrow from the stored start and direction."""
         v = App.Vector(obj.Velocity)
         if v.Length > 0:
             v.normalize()
-        obj.Shape = arrow_shape(obj.Start, v * obj.ArrowLength, obj.ArrowRadius)
+        obj.Shape = arrow_shape(obj.Start, v * value_in(obj, "ArrowLength", "mm"),
+                                value_in(obj, "ArrowRadius", "mm"))
+
+
+def add_friction_properties(obj) -> None:
+    """Give a fixel the friction properties of a result with friction."""
+    add = obj.addProperty
+    if "Friction" not in obj.PropertiesList:
+        add("App::PropertyFloat", "Friction", "Fixel", "Coefficient of friction at the tip")
+    if "NormalForce" not in obj.PropertiesList:
+        add("App::PropertyForce", "NormalForce", "Fixel",
+            "Normal force in the equilibrium the utilisation is taken from (the assembly held by "
+            "its fixels; forces are statically indeterminate, so it may differ from Force)")
+    if "TangentialForce" not in obj.PropertiesList:
+        add("App::PropertyForce", "TangentialForce", "Fixel", "Tangential force in that equilibrium")
+    if "Utilisation" not in obj.PropertiesList:
+        add("App::PropertyFloat", "Utilisation", "Fixel",
+            "Friction utilisation |f_t| / (mu f_n): 1 is about to slip")
+    for name in ("Friction", "NormalForce", "TangentialForce", "Utilisation"):
+        obj.setEditorMode(name, 1)
+
+
+class ContactMarkerProxy(_Proxy):
+    """A contact between two parts, marked by a ball coloured by its friction utilisation."""
+
+    TYPE = "Fixturing::ContactMarker"
+
+    def __init__(self, obj):
+        super().__init__(obj)
+        add = obj.addProperty
+        add("App::PropertyString", "PartA", "Contact", "Part the force acts on")
+        add("App::PropertyString", "PartB", "Contact", "The other part")
+        add("App::PropertyVector", "Point", "Contact", "Centre of the contact points (mm)")
+        add("App::PropertyVector", "Normal", "Contact", "Contact normal, into PartA")
+        add("App::PropertyFloat", "Friction", "Contact", "Coefficient of friction")
+        add("App::PropertyForce", "NormalForce", "Contact", "Normal force in the gravity case")
+        add("App::PropertyForce", "TangentialForce", "Contact", "Tangential force in the gravity case")
+        add("App::PropertyFloat", "Utilisation", "Contact",
+            "Friction utilisation |f_t| / (mu f_n) of the most used point: 1 is about to slip")
+        add("App::PropertyLength", "MarkerRadius", "Contact", "Drawn radius")
+        for name in ("Point", "Normal", "Friction", "NormalForce", "TangentialForce", "Utilisation"):
+            obj.setEditorMode(name, 1)
+
+    def execute(self, obj):
+        """A ball at the contact's centre."""
+        r = max(value_in(obj, "MarkerRadius", "mm"), 1e-6)
+        obj.Shape = Part.makeSphere(r, App.Vector(obj.Point))

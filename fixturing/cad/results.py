@@ -13,7 +13,11 @@ import Part
 from ..core.errors import InputError
 from . import documents, element_markers, objects
 from .proxies import describe, lost_proxies
-from .objects import FixelProxy, FixtureProxy, MotionArrowProxy, RESULT_ROLE
+from .objects import (ContactMarkerProxy, FixelProxy, FixtureProxy, MotionArrowProxy, RESULT_ROLE,
+                      add_friction_properties, set_value)
+
+#: At most this many contact markers (the most used contacts) per result.
+MAX_CONTACT_MARKERS = 200
 
 
 def find_results(doc) -> list:
@@ -25,7 +29,9 @@ def clear_results(doc) -> int:
     """Remove every result group and its children; returns the count removed."""
     names: list[str] = []
     for grp in find_results(doc):
-        names.extend(o.Name for o in grp.Group)
+        for o in grp.Group:
+            names.extend(c.Name for c in getattr(o, "Group", []) or [])
+            names.append(o.Name)
         names.append(grp.Name)
     for name in names:
         if doc.getObject(name) is not None:
@@ -64,10 +70,11 @@ def write_results(doc, run, *, label: str = "Fixture") -> object:
     grp.VerdictAfter = syn.verification.verdict if syn is not None and syn.verification else res.verdict
     grp.Summary = syn.message if syn is not None else res.summary()
     grp.Verified = bool(syn.ok) if syn is not None else res.verdict != "unstable"
-    grp.TotalForce = float(syn.total_force) if syn is not None else 0.0
-    grp.GapTolerance = float(res.tolerances.gap)
+    set_value(grp, "TotalForce", float(syn.total_force) if syn is not None else 0.0)
+    set_value(grp, "GapTolerance", float(res.tolerances.gap))
     pin_len, pin_r = _sizes(run)
     objs_by_part = _objects_by_part(doc, run)
+    use = utilisation_of(run)
     children = []
     if syn is not None:
         for k, f in enumerate(syn.fixels, 1):
@@ -83,9 +90,16 @@ def write_results(doc, run, *, label: str = "Fixture") -> object:
             ob.Face = f.face
             ob.Point = objects._vec(f.point)
             ob.Normal = objects._vec(f.normal)
-            ob.Force = float(f.force)
-            ob.PinLength = pin_len
-            ob.PinRadius = pin_r
+            set_value(ob, "Force", float(f.force))
+            set_value(ob, "PinLength", pin_len)
+            set_value(ob, "PinRadius", pin_r)
+            if use is not None and k - 1 < len(use.fixels):
+                u = use.fixels[k - 1]
+                add_friction_properties(ob)
+                ob.Friction = u.mu
+                set_value(ob, "NormalForce", u.normal_N)
+                set_value(ob, "TangentialForce", u.tangential_N)
+                ob.Utilisation = _finite(u.utilisation)
             children.append(ob)
         children += element_markers.add_element_markers(doc, run, pin_len, pin_r)
     st = res.stability
@@ -104,13 +118,71 @@ def write_results(doc, run, *, label: str = "Fixture") -> object:
             ob.Start = objects._vec(part.com)
             ob.Velocity = objects._vec(m.v)
             ob.AngularVelocity = objects._vec(m.w)
-            ob.ArrowLength = max(2.0 * pin_len * float(np.linalg.norm(m.v)), 0.75 * pin_len)
-            ob.ArrowRadius = pin_r * 0.6
+            set_value(ob, "ArrowLength", max(2.0 * pin_len * float(np.linalg.norm(m.v)), 0.75 * pin_len))
+            set_value(ob, "ArrowRadius", pin_r * 0.6)
             children.append(ob)
+    if use is not None and use.contacts:
+        children.append(_contact_markers(doc, res, use, pin_r))
     grp.Group = children
     doc.recompute()
     # View providers are the GUI's business: fixturing.gui.viewproviders
     # attaches them to new and reopened result groups.
+    return grp
+
+
+def _finite(u: float) -> float:
+    """A utilisation a float property can hold (inf, a frictionless contact sliding: 1e9)."""
+    u = float(u)
+    return 1e9 if u == float("inf") else (0.0 if u != u else u)
+
+
+def utilisation_of(run):
+    """The run's friction utilisation (:mod:`fixturing.core.utilisation`), computed once.
+
+    None without friction.  The GUI computes it in its worker thread, before
+    the result is written.
+    """
+    if "_utilisation" in getattr(run, "__dict__", {}):
+        return run.__dict__["_utilisation"]
+    from ..core.utilisation import result_utilisation
+
+    res, syn = run.analysis, run.synthesis
+    fixels = list(syn.fixels) if syn is not None and syn.fixels else None
+    try:
+        use = result_utilisation(res.assembly, res.contacts, fixels, res.tolerances,
+                                 st=res.stability if fixels is None else None)
+    except Exception:  # noqa: BLE001 - colours only: a failed solve leaves them out
+        use = None
+    try:
+        run.__dict__["_utilisation"] = use
+    except (AttributeError, TypeError):
+        pass
+    return use
+
+
+def _contact_markers(doc, res, use, pin_r: float):
+    """A group of balls at the contacts between parts, the most used first."""
+    parts = res.assembly.parts
+    grp = doc.addObject("App::DocumentObjectGroup", "Contacts")
+    grp.Label = "Contacts (friction utilisation)"
+    ranked = sorted(use.contacts, key=lambda c: -_finite(c.utilisation))[:MAX_CONTACT_MARKERS]
+    markers = []
+    for c in ranked:
+        ob = doc.addObject("Part::FeaturePython", "Contact")
+        ContactMarkerProxy(ob)
+        b = parts[c.b].label if c.b >= 0 else "fixel"
+        ob.Label = f"Contact {parts[c.a].label} / {b}: {_finite(c.utilisation):.2f}"
+        ob.PartA = parts[c.a].name
+        ob.PartB = parts[c.b].name if c.b >= 0 else ""
+        ob.Point = objects._vec(c.point)
+        ob.Normal = objects._vec(c.normal)
+        ob.Friction = float(c.mu)
+        set_value(ob, "NormalForce", c.normal_N)
+        set_value(ob, "TangentialForce", c.tangential_N)
+        ob.Utilisation = _finite(c.utilisation)
+        set_value(ob, "MarkerRadius", 2.0 * pin_r)
+        markers.append(ob)
+    grp.Group = markers
     return grp
 
 

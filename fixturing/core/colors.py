@@ -69,3 +69,36 @@ def force_colors(forces: Sequence[float]) -> list[tuple[float, float, float]]:
 def to_hex(color: Sequence[float]) -> str:
     """``#rrggbb`` of an RGB triple in [0, 1]."""
     return "#" + "".join(f"{int(round(255 * min(1.0, max(0.0, c)))):02x}" for c in color[:3])
+
+
+#: Colour scale of friction utilisation ``|f_t| / (mu f_n)`` from 0 (no
+#: tangential load) to 1 (about to slip): matplotlib's ``RdYlGn_r``, which
+#: the HTML report's contact picture uses, sampled at nine stops.
+UTILISATION_STOPS: tuple[tuple[float, tuple[float, float, float]], ...] = (
+    (0.000, (0.000, 0.408, 0.216)),
+    (0.125, (0.178, 0.633, 0.333)),
+    (0.250, (0.528, 0.797, 0.402)),
+    (0.375, (0.804, 0.917, 0.515)),
+    (0.500, (1.000, 0.998, 0.745)),
+    (0.625, (0.995, 0.825, 0.500)),
+    (0.750, (0.973, 0.547, 0.318)),
+    (0.875, (0.868, 0.240, 0.177)),
+    (1.000, (0.647, 0.000, 0.149)),
+)
+
+
+def _interpolate(stops, t: float) -> tuple[float, float, float]:
+    t = min(1.0, max(0.0, float(t)))
+    for (t0, c0), (t1, c1) in zip(stops, stops[1:]):
+        if t <= t1:
+            u = 0.0 if t1 == t0 else (t - t0) / (t1 - t0)
+            return tuple(a + (b - a) * u for a, b in zip(c0, c1))  # type: ignore[return-value]
+    return stops[-1][1]
+
+
+def utilisation_color(u: float) -> tuple[float, float, float]:
+    """Colour of a friction utilisation (clamped to [0, 1]; NaN counts as 0, inf as 1)."""
+    u = float(u)
+    if u != u:  # NaN: no force known
+        u = 0.0
+    return _interpolate(UTILISATION_STOPS, u)

@@ -7,9 +7,11 @@ from ..core.colors import (  # noqa: F401 - re-exported for the GUI modules
     ARROW_RED,
     LOCATOR_GREY,
     STOPS,
+    UTILISATION_STOPS,
     force_colors,
     force_range,
     is_zero_force,
     scale_color,
     to_hex,
+    utilisation_color,
 )

@@ -130,6 +130,40 @@ class ColorScale(QtGui.QWidget):
         painter.end()
 
 
+class UtilisationScale(QtGui.QWidget):
+    """The friction utilisation colour scale: 0 (no tangential load) to 1 (about to slip)."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.setObjectName("fixturing_utilisation_legend")
+        self.setMinimumHeight(40)
+        self.setToolTip("Contact markers (and pins, when chosen) coloured by friction utilisation "
+                        "|f_t| / (mu f_n): green unused, yellow half, red about to slip")
+
+    def sizeHint(self):
+        return QtCore.QSize(120, 40)
+
+    def minimumSizeHint(self):
+        return QtCore.QSize(60, 40)
+
+    def paintEvent(self, event):  # noqa: N802 - Qt's name
+        painter = QtGui.QPainter(self)
+        rect = self.rect().adjusted(1, 1, -1, -1)
+        bar = QtCore.QRect(rect.left(), rect.top(), rect.width(), 16)
+        gradient = QtGui.QLinearGradient(bar.left(), 0, bar.right(), 0)
+        for t, c in colors.UTILISATION_STOPS:
+            gradient.setColorAt(t, QtGui.QColor(colors.to_hex(c)))
+        painter.setPen(QtGui.QPen(QtGui.QColor("#555555")))
+        painter.setBrush(QtGui.QBrush(gradient))
+        painter.drawRect(bar)
+        painter.setPen(QtGui.QPen(self.palette().color(QtGui.QPalette.WindowText)))
+        text_rect = QtCore.QRect(rect.left(), bar.bottom() + 3, rect.width(), rect.height() - 19)
+        painter.drawText(text_rect, QtCore.Qt.AlignLeft | QtCore.Qt.AlignTop, "0")
+        painter.drawText(text_rect, QtCore.Qt.AlignHCenter | QtCore.Qt.AlignTop, "0.5")
+        painter.drawText(text_rect, QtCore.Qt.AlignRight | QtCore.Qt.AlignTop, "1 slips")
+        painter.end()
+
+
 def _swatch(color, size: int = 12) -> QtGui.QIcon:
     pix = QtGui.QPixmap(size, size)
     pix.fill(QtGui.QColor(colors.to_hex(color)))
@@ -301,9 +335,36 @@ class SynthesisTaskPanel:
         legend.addWidget(grey)
         legend.addWidget(QtGui.QLabel("0 N"))
         layout.addLayout(legend)
-        self.table = QtGui.QTableWidget(0, 4)
+        # With friction: the utilisation legend (contact markers) and the choice
+        # of what the pins' colours show.
+        self.friction_row = QtGui.QWidget()
+        self.friction_row.setObjectName("fixturing_friction_row")
+        rows = QtGui.QVBoxLayout(self.friction_row)
+        rows.setContentsMargins(0, 0, 0, 0)
+        ulegend = QtGui.QHBoxLayout()
+        ulegend.addWidget(QtGui.QLabel("Friction use:"))
+        self.utilisation_legend = UtilisationScale()
+        ulegend.addWidget(self.utilisation_legend, 1)
+        rows.addLayout(ulegend)
+        colour_row = QtGui.QHBoxLayout()
+        colour_row.addWidget(QtGui.QLabel("Pin colours:"))
+        self.pin_colouring = QtGui.QComboBox()
+        self.pin_colouring.setObjectName("fixturing_pin_colours")
+        self.pin_colouring.addItem("Force", viewproviders.BY_FORCE)
+        self.pin_colouring.addItem("Friction use", viewproviders.BY_UTILISATION)
+        self.pin_colouring.setToolTip("Colour the pins by their force or by their friction "
+                                      "utilisation (the contact markers always show utilisation)")
+        self.pin_colouring.currentIndexChanged.connect(self._recolour_pins)
+        colour_row.addWidget(self.pin_colouring, 1)
+        rows.addLayout(colour_row)
+        self.friction_row.setVisible(False)
+        self._frictional = False
+        self.group_name = ""
+        layout.addWidget(self.friction_row)
+        self.table = QtGui.QTableWidget(0, 5)
         self.table.setObjectName("fixturing_fixels")
-        self.table.setHorizontalHeaderLabels(["Pin", "Part", "Face", "Force (N)"])
+        self.table.setHorizontalHeaderLabels(["Pin", "Part", "Face", "Force (N)", "Use"])
+        self.table.horizontalHeaderItem(4).setToolTip("Friction utilisation |f_t| / (mu f_n)")
         self.table.setSelectionBehavior(QtGui.QAbstractItemView.SelectRows)
         self.table.setSelectionMode(QtGui.QAbstractItemView.ExtendedSelection)
         self.table.setEditTriggers(QtGui.QAbstractItemView.NoEditTriggers)
@@ -312,7 +373,7 @@ class SynthesisTaskPanel:
         header.setStretchLastSection(False)
         try:  # every column readable at the combo view's default width
             for col, mode in ((0, "ResizeToContents"), (1, "Stretch"), (2, "ResizeToContents"),
-                              (3, "ResizeToContents")):
+                              (3, "ResizeToContents"), (4, "ResizeToContents")):
                 header.setSectionResizeMode(col, getattr(QtGui.QHeaderView, mode))
         except AttributeError:  # Qt 4 names
             header.setStretchLastSection(True)
@@ -424,30 +485,62 @@ class SynthesisTaskPanel:
             after = "" if analysis else f"{grp.VerdictAfter}: {grp.Summary}"
         self.before.setText(f"<b>Without fixture:</b> {before}")
         self.after.setText(f"<b>With fixture:</b> {after}" if after else "")
+        self.group_name = grp.Name
         pins = viewproviders.fixels_of(grp)
-        painted = viewproviders.pin_colors(grp)
+        force_painted = viewproviders.pin_colors(grp)
+        frictional = viewproviders.has_utilisation(grp)
+        self._frictional = frictional
+        self.friction_row.setVisible(frictional)
+        # Five columns do not fit the combo view's default width: with friction
+        # the face moves into the part's cell (and its tooltip).
+        self.table.setColumnHidden(4, not frictional)
+        self.table.setColumnHidden(2, frictional)
+        self.table.horizontalHeaderItem(3).setText("N" if frictional else "Force (N)")
+        painted = viewproviders.paint_pins(grp, self.pin_colouring_mode())
         self.table.blockSignals(True)
         self.table.setRowCount(len(pins))
         for row, pin in enumerate(pins):
             part = pin.Part.Label if pin.Part is not None else pin.PartName
-            cells = [pin.Name, part, pin.Face, f"{float(pin.Force):.4g}"]
+            use = getattr(pin, "Utilisation", None)
+            cells = [pin.Name, part, pin.Face,
+                     f"{viewproviders.pin_force(pin):.4g}", "" if use is None else f"{float(use):.2f}"]
             for col, text in enumerate(cells):
                 item = QtGui.QTableWidgetItem(text)
                 item.setData(QtCore.Qt.UserRole, pin.Name)
+                item.setToolTip(f"{part}.{pin.Face}" if col == 1 else
+                                "Friction utilisation |f_t| / (mu f_n): 1 is about to slip"
+                                if col == 4 else "")
                 if col == 0:
                     item.setIcon(_swatch(painted.get(pin.Name, colors.LOCATOR_GREY)))
-                if col == 3:
+                if col in (3, 4):
                     item.setTextAlignment(_int(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter))
                 self.table.setItem(row, col, item)
         self.table.resizeColumnsToContents()
         self.table.blockSignals(False)
         self.legend.set_range(viewproviders.force_range(grp))
-        total = sum(float(p.Force) for p in pins)
-        locators = sum(1 for p in pins if painted.get(p.Name) == colors.LOCATOR_GREY)
+        total = sum(viewproviders.pin_force(p) for p in pins)
+        locators = sum(1 for p in pins if force_painted.get(p.Name) == colors.LOCATOR_GREY)
         text = f"{len(pins)} pin(s), total force {total:.4g} N"
         if locators:
             text += f", {locators} locating pin(s) without load"
         self.status.setText(text + "." if pins else "No pins.")
+
+    def pin_colouring_mode(self) -> str:
+        """``force`` or ``utilisation``: what the pins' colours show."""
+        if not self._frictional:
+            return viewproviders.BY_FORCE
+        return str(self.pin_colouring.itemData(self.pin_colouring.currentIndex()))
+
+    def _recolour_pins(self, *args) -> None:
+        doc = self.doc
+        grp = doc.getObject(getattr(self, "group_name", "")) if doc is not None else None
+        if grp is None:
+            return
+        painted = viewproviders.paint_pins(grp, self.pin_colouring_mode())
+        for row in range(self.table.rowCount()):
+            item = self.table.item(row, 0)
+            if item is not None:
+                item.setIcon(_swatch(painted.get(item.data(QtCore.Qt.UserRole), colors.LOCATOR_GREY)))
 
     def _select_pins(self):
         doc = self.doc

@@ -22,6 +22,11 @@ from . import colors, paths
 FIXTURE_TYPE = "Fixturing::Fixture"
 FIXEL_TYPE = "Fixturing::Fixel"
 ARROW_TYPE = "Fixturing::MotionArrow"
+MARKER_TYPE = "Fixturing::ContactMarker"
+
+#: How pins are coloured: by their force, or by their friction utilisation.
+BY_FORCE = "force"
+BY_UTILISATION = "utilisation"
 
 
 def _type(obj) -> str:
@@ -36,6 +41,41 @@ def fixels_of(grp) -> list:
 def arrows_of(grp) -> list:
     """The fall-down arrow objects of a result group."""
     return [o for o in getattr(grp, "Group", []) if _type(o) == ARROW_TYPE]
+
+
+def markers_of(grp) -> list:
+    """The contact markers of a result group (in its ``Contacts`` sub-group)."""
+    out = []
+    for o in getattr(grp, "Group", []):
+        if _type(o) == MARKER_TYPE:
+            out.append(o)
+        out.extend(c for c in getattr(o, "Group", []) or [] if _type(c) == MARKER_TYPE)
+    return out
+
+
+def _force(obj) -> float:
+    from ..cad.objects import value_in
+
+    return value_in(obj, "Force", "N")
+
+
+def pin_force(pin) -> float:
+    """A pin's force in N (a quantity, or a bare float in documents saved before units)."""
+    return _force(pin)
+
+
+def has_utilisation(grp) -> bool:
+    """True when the result has friction utilisation (pins or contact markers)."""
+    return bool(markers_of(grp)) or any("Utilisation" in p.PropertiesList for p in fixels_of(grp))
+
+
+def utilisation_colors_of(objs) -> dict:
+    """Object name -> utilisation colour (grey for objects without a utilisation)."""
+    out = {}
+    for o in objs:
+        u = getattr(o, "Utilisation", None)
+        out[o.Name] = colors.LOCATOR_GREY if u is None else colors.utilisation_color(float(u))
+    return out
 
 
 class _ViewProvider:
@@ -92,6 +132,16 @@ class ViewProviderFixel(_ViewProvider):
     """A pin, coloured by its force."""
 
     ICON = "Fixturing_Fixel"
+
+
+class ViewProviderContactMarker(_ViewProvider):
+    """A contact between parts, coloured by its friction utilisation, drawn in front."""
+
+    ICON = "Fixturing_Contact"
+
+    def attach(self, vobj):
+        super().attach(vobj)
+        _draw_in_front(vobj)
 
 
 class ViewProviderFallArrow(_ViewProvider):
@@ -154,13 +204,13 @@ def _paint(obj, color, transparency: int = 0, visible: bool = True) -> None:
 def pin_colors(grp) -> dict:
     """Object name -> colour of every pin of ``grp`` (from their Force)."""
     pins = fixels_of(grp)
-    cols = colors.force_colors([float(p.Force) for p in pins])
+    cols = colors.force_colors([_force(p) for p in pins])
     return {p.Name: c for p, c in zip(pins, cols)}
 
 
 def force_range(grp):
     """(smallest, largest) non-zero pin force of ``grp``, or None."""
-    return colors.force_range(float(p.Force) for p in fixels_of(grp))
+    return colors.force_range(_force(p) for p in fixels_of(grp))
 
 
 def _attached(grp) -> bool:
@@ -243,6 +293,18 @@ def install() -> bool:
     return True
 
 
+def paint_pins(grp, by: str = BY_FORCE) -> dict:
+    """Colour the pins of ``grp`` by force or by friction utilisation; returns name -> colour."""
+    pins = fixels_of(grp)
+    if by == BY_UTILISATION and any("Utilisation" in p.PropertiesList for p in pins):
+        painted = utilisation_colors_of(pins)
+    else:
+        painted = pin_colors(grp)
+    for obj in pins:
+        _paint(obj, painted.get(obj.Name, colors.LOCATOR_GREY))
+    return painted
+
+
 def attach(grp, run=None) -> None:
     """Give a result group's objects their view providers and colours.
 
@@ -269,3 +331,6 @@ def attach(grp, run=None) -> None:
         elif kind == ARROW_TYPE:
             _set_proxy(obj, ViewProviderFallArrow)
             _paint(obj, colors.ARROW_RED, visible=show_arrows)
+    for obj in markers_of(grp):
+        _set_proxy(obj, ViewProviderContactMarker)
+        _paint(obj, colors.utilisation_color(float(getattr(obj, "Utilisation", 0.0))))

@@ -19,8 +19,10 @@ from . import runner, viewproviders
 
 #: Keyword arguments of :func:`actions.fixture` in the order they are recorded.
 FIXTURE_KEYS = ("mode", "tolerance", "tip_radius", "clearance", "forbid", "approach", "fewest",
-                "fixed", "density", "disturbance", "time_limit", "backend")
-ANALYZE_KEYS = ("fixed", "density", "tolerance", "backend")
+                "fixed", "density", "disturbance", "time_limit", "backend", "friction",
+                "fixel_friction", "cone_edges")
+ANALYZE_KEYS = ("fixed", "density", "tolerance", "backend", "friction", "fixel_friction",
+                "cone_edges")
 
 
 def _ordered(options: dict, keys) -> dict:
@@ -48,8 +50,8 @@ def _solve(doc, kind: str, options: dict, function, label: str, noun: str, verb:
     clean = actions.clean_options(options)
     tracker = StageTracker()  # the same stage words as the command line's --progress
     try:
-        run = runner.run_in_background(lambda: function(doc, progress=tracker, **clean), label=label,
-                                       stage=tracker.text)
+        run = runner.run_in_background(lambda: _solved(function(doc, progress=tracker, **clean)),
+                                       label=label, stage=tracker.text)
     except runner.Cancelled:
         runner.status(f"{noun} cancelled; the document was not changed")
         return None
@@ -57,6 +59,14 @@ def _solve(doc, kind: str, options: dict, function, label: str, noun: str, verb:
         runner.show_error(exc, action=verb, doc=doc)
         return None
     return _record(doc, kind, options, run, "record the fixture" if kind == "fixture" else "record the analysis")
+
+
+def _solved(run):
+    """The run, with its friction utilisation computed here (the worker thread)."""
+    from ..cad.results import utilisation_of
+
+    utilisation_of(run)
+    return run
 
 
 def _record(doc, kind: str, options: dict, run, action: str):

@@ -315,8 +315,8 @@ REOPEN = textwrap.dedent("""
     doc.recompute()
     print(json.dumps({
         "groups": [{"name": g.Name, "type": type(g.Proxy).__name__, "children": [c.Name for c in g.Group],
-                    "verified": g.Verified, "total": g.TotalForce, "mode": g.Mode} for g in groups],
-        "fixels": [{"name": o.Name, "force": o.Force, "face": o.Face, "part": o.PartName,
+                    "verified": g.Verified, "total": float(g.TotalForce.getValueAs("N")), "mode": g.Mode} for g in groups],
+        "fixels": [{"name": o.Name, "force": float(o.Force.getValueAs("N")), "face": o.Face, "part": o.PartName,
                     "point": [o.Point.x, o.Point.y, o.Point.z], "valid": o.Shape.isValid(),
                     "volume": o.Shape.Volume,
                     "link": o.Part.Name if o.Part is not None else None} for o in fixels],

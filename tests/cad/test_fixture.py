@@ -134,10 +134,12 @@ def test_write_results_replaces_previous_result(doc, robust_run):
     fixel_objs = [o for o in group.Group if isinstance(o.Proxy, FixelProxy)]
     assert len(fixel_objs) == len(syn.fixels)
     for obj, f in zip(fixel_objs, syn.fixels):
-        assert math.isclose(obj.Force, f.force, rel_tol=1e-12, abs_tol=1e-15)
+        assert obj.getTypeIdOfProperty("Force") == "App::PropertyForce"
+        assert math.isclose(obj.Force.getValueAs("N"), f.force, rel_tol=1e-12, abs_tol=1e-15)
+        assert math.isclose(obj.Force.Value, 1000.0 * f.force, rel_tol=1e-12, abs_tol=1e-12)  # mN
         assert obj.Face == f.face and obj.Part.Name == "Block"
     assert group.Verified and group.Mode == "robust"
-    assert math.isclose(group.TotalForce, syn.total_force, rel_tol=1e-12)
+    assert math.isclose(group.TotalForce.getValueAs("N"), syn.total_force, rel_tol=1e-12)
 
     # a different result replaces this one
     other = fx.fixture_path(doc, mode="gravity", forbid=["Block.Face2"])
@@ -183,7 +185,7 @@ def test_saved_results_reopen_with_working_proxies(doc, robust_run, tmp_path):
             common = shape.common(block.Shape)
             assert common.Volume < 1e-6 * shape.Volume  # and stays outside the part
             length = shape.BoundBox.DiagonalLength
-            assert length >= 0.9 * obj.PinLength  # rebuilt with the new length
+            assert length >= 0.9 * obj.PinLength.Value  # rebuilt with the new length (mm)
         for obj in made:
             if isinstance(obj.Proxy, MotionArrowProxy):
                 assert obj.Shape.isValid() and obj.Shape.Volume > 0

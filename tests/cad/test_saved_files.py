@@ -101,3 +101,58 @@ def test_a_document_saved_now_stores_the_current_paths(tmp_path, no_new_document
     finally:
         App.closeDocument(doc.Name)
     assert stored_paths(saved) == CURRENT_PATHS
+
+
+def _stored_floats(path: Path) -> dict[tuple[str, str], float]:
+    """(object, property) -> value of every bare-float property the file stores."""
+    import xml.etree.ElementTree as ET
+
+    with zipfile.ZipFile(path) as archive:
+        root = ET.fromstring(archive.read("Document.xml"))
+    out = {}
+    for obj in root.iter("Object"):
+        name = obj.get("name")
+        for prop in obj.iter("Property"):
+            if prop.get("type") == "App::PropertyFloat":
+                out[(name, prop.get("name"))] = float(prop.find("Float").get("value"))
+    return out
+
+
+def test_old_float_properties_become_forces_and_lengths_on_opening(tmp_path, no_new_documents):
+    """The golden file stores Force, PinLength, TotalForce, ... as bare floats (N, mm).
+    Opened now they are App::PropertyForce / App::PropertyLength with the same values
+    in N and mm (FreeCAD's force base unit is mN: 1000 times the value), keep their
+    read-only mode, and survive a save and a second opening unchanged."""
+    from fixturing.cad import objects, results
+
+    old = _stored_floats(GOLDEN)
+    units = {k: v for k, v in old.items() if k[1] in objects.UNIT_PROPERTIES}
+    assert {p for _, p in units} >= {"Force", "PinLength", "PinRadius", "TotalForce", "ArrowLength"}
+    path = tmp_path / GOLDEN.name
+    shutil.copyfile(GOLDEN, path)
+    doc = App.openDocument(str(path))
+    try:
+        for (name, prop), value in units.items():
+            obj = doc.getObject(name)
+            kind, unit = objects.UNIT_PROPERTIES[prop]
+            assert obj.getTypeIdOfProperty(prop) == kind, (name, prop)
+            assert getattr(obj, prop).getValueAs(unit) == pytest.approx(value, rel=1e-12), (name, prop)
+            if prop == "Force":
+                assert getattr(obj, prop).Value == pytest.approx(1000.0 * value, rel=1e-12)
+                assert obj.getEditorMode("Force") == ["ReadOnly"]
+        (grp,) = results.find_results(doc)
+        pins = [o for o in grp.Group if isinstance(o.Proxy, objects.FixelProxy)]
+        doc.recompute()
+        assert all(p.Shape.isValid() and p.Shape.Volume > 0 for p in pins)
+        again = tmp_path / "again.FCStd"
+        doc.saveCopy(str(again))
+    finally:
+        App.closeDocument(doc.Name)
+    assert not {k for k in _stored_floats(again) if k[1] in objects.UNIT_PROPERTIES}
+    doc = App.openDocument(str(again))
+    try:
+        for (name, prop), value in units.items():
+            unit = objects.UNIT_PROPERTIES[prop][1]
+            assert getattr(doc.getObject(name), prop).getValueAs(unit) == pytest.approx(value, rel=1e-12)
+    finally:
+        App.closeDocument(doc.Name)

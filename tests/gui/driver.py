@@ -343,7 +343,7 @@ def _():
     grp = doc.getObject("Fixture")
     arrows = viewproviders.arrows_of(grp) if grp is not None else []
     colours = [tuple(round(c, 2) for c in a.ViewObject.ShapeColor[:3]) for a in arrows]
-    arrow_sizes = [(a.Label, round(a.ArrowLength, 2), round(a.ArrowRadius, 2)) for a in arrows]
+    arrow_sizes = [(a.Label, round(a.ArrowLength.Value, 2), round(a.ArrowRadius.Value, 2)) for a in arrows]
     playing = animation.playing(doc)
     # The animation moves Coin nodes only: nothing in the document changes.
     state = doc_state(doc)
@@ -417,7 +417,7 @@ def _():
     seconds = time.monotonic() - t0
     grp = doc.getObject("Fixture")
     pins = viewproviders.fixels_of(grp) if grp is not None else []
-    forces = [float(p.Force) for p in pins]
+    forces = [viewproviders.pin_force(p) for p in pins]
     got = [tuple(round(c, 3) for c in p.ViewObject.ShapeColor[:3]) for p in pins]
     want = [tuple(round(c, 3) for c in col) for col in colors.force_colors(forces)]
     grey = tuple(round(c, 3) for c in colors.LOCATOR_GREY)
@@ -549,14 +549,14 @@ def _():
     try:
         grp = [o for o in copy.Objects if getattr(o, "Role", "") == "FixturingResult"][0]
         pins = viewproviders.fixels_of(grp)
-        expected = colors.force_colors([float(p.Force) for p in pins])
+        expected = colors.force_colors([viewproviders.pin_force(p) for p in pins])
         got = [tuple(p.ViewObject.ShapeColor[:3]) for p in pins]
         off = max((max(abs(a - b) for a, b in zip(g, e)) for g, e in zip(got, expected)), default=1.0)
         proxies = sorted({type(p.ViewObject.Proxy).__name__ for p in pins}
                          | {type(grp.ViewObject.Proxy).__name__})
         return {"pins": len(pins), "colour_error": off, "proxies": proxies,
                 "distinct_colours": len({tuple(round(c, 3) for c in g) for g in got}),
-                "forces": [float(p.Force) for p in pins]}
+                "forces": [viewproviders.pin_force(p) for p in pins]}
     finally:
         App.closeDocument(copy.Name)
         App.setActiveDocument(doc.Name)

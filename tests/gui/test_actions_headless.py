@@ -79,7 +79,7 @@ def test_fixture_is_one_transaction(doc, fa):
     pins = [o for o in grp.Group if o.Name.startswith("Fixel")]
     fixels = fa.last_run(doc).synthesis.fixels
     # The pins record the computed fixels, force and point, in order.
-    assert pins and [p.Force for p in pins] == pytest.approx([f.force for f in fixels])
+    assert pins and [p.Force.getValueAs("N") for p in pins] == pytest.approx([f.force for f in fixels])
     assert [c for p in pins for c in p.Point] == pytest.approx([float(c) for f in fixels for c in f.point])
     assert '"kind": "fixture"' in grp.RunOptions
     doc.undo()
@@ -198,3 +198,42 @@ def test_recorded_macro_replays_without_gui(gui_run, tmp_path):
         assert (tmp_path / "report" / "table_report.html").is_file()
     finally:
         App.closeDocument(document.Name)
+
+
+def test_friction_result_has_contact_markers_and_pin_utilisation(doc, fa, tmp_path):
+    """With friction the result marks every loaded contact between parts by a ball at
+    its centre, and each pin and marker records mu, its forces and the utilisation
+    |f_t| / (mu f_n) of an equilibrium of the fixtured assembly: inside the cones
+    (utilisation <= 1), the tangential force at most mu times the normal one; the
+    frictionless fixture gets neither (its document stays as before)."""
+    from fixturing.cad import objects
+
+    grp = fa.fixture(doc, mode="gravity", friction=0.3, fixel_friction=0.3)
+    assert doc.UndoNames == [fa.T_FIXTURE]
+    run = fa.last_run(doc)
+    pins = [o for o in grp.Group if o.Name.startswith("Fixel")]
+    (contacts,) = [o for o in grp.Group if o.Name.startswith("Contacts")]
+    markers = list(contacts.Group)
+    assert markers and all(isinstance(m.Proxy, objects.ContactMarkerProxy) for m in markers)
+    assert len(markers) == len([c for c in run.analysis.contacts if c.b >= 0])
+    for m in markers + pins:
+        mu = m.Friction
+        assert mu == pytest.approx(0.3)
+        assert 0.0 <= m.Utilisation <= 1.0 + 1e-6, m.Name
+        normal = m.NormalForce
+        # a sum over points of |f_t| <= mu f_n holds point by point
+        assert m.TangentialForce.getValueAs("N") <= mu * normal.getValueAs("N") * (1 + 1e-6) + 1e-9
+    for m in markers:
+        assert m.Shape.isValid() and m.Shape.Volume > 0
+        assert m.Shape.BoundBox.Center.distanceToPoint(m.Point) < 1e-6
+    weight = sum(p.mass for p in run.analysis.assembly.parts if not p.fixed) * 9.80665
+    assert sum(m.NormalForce.getValueAs("N") for m in markers) > 0.1 * weight
+    # the reader never takes the markers for parts
+    again = fa.analyze(doc)
+    assert len(again.Group) >= 0 and len(fa.last_run(doc).analysis.assembly.parts) == len(
+        run.analysis.assembly.parts)
+    doc.undo()
+    doc.undo()
+    plain = fa.fixture(doc, mode="gravity")
+    assert not [o for o in plain.Group if o.Name.startswith("Contacts")]
+    assert all("Utilisation" not in p.PropertiesList for p in plain.Group)

@@ -39,6 +39,7 @@ T_DENSITY = "Fixturing: set density"
 T_MASS = "Fixturing: set mass"
 T_FORBID = "Fixturing: forbidden faces"
 T_FRICTION = "Fixturing: set friction"
+T_LOAD = "Fixturing: add load"
 
 # Runs computed by the GUI (in a worker thread) just before it calls
 # analyze()/fixture() with the same options: {doc name: (kind, key, run)}.
@@ -354,6 +355,54 @@ def set_friction(doc, names: Sequence[str], friction: float) -> list[str]:
     return [o.Name for o in objs]
 
 
+# --------------------------------------------------------------------------- process loads
+
+
+def add_load(doc, face: str, magnitude: float, direction: Sequence[float] | None = None, *,
+             point: Sequence[float] | None = None, moment: Sequence[float] | None = None,
+             label: str = ""):
+    """Place a process load on a face (in the document's ``Loads`` group), one undo step.
+
+    ``fixture --mode loads`` then holds gravity plus each load, and the
+    quality metrics report the expected force for it.
+
+    Parameters
+    ----------
+    face : str
+        ``Object.FaceN`` (or ``Link.Path.FaceN``), as picked in the 3-D view.
+    magnitude : float
+        N.
+    direction : (3,) floats, optional
+        Default: into the face.
+    point : (3,) floats, optional
+        mm; default the face's centre.
+    moment : (3,) floats, optional
+        N mm about the point.
+    label : str
+
+    Returns
+    -------
+    App.DocumentObject
+        The load object.
+    """
+    from .cad import loadobjects
+
+    doc = _document(doc)
+    # Check everything before the transaction opens: a bad input changes nothing.
+    loadobjects.face_of(doc, face)
+    with transaction(doc, T_LOAD):
+        obj = loadobjects.add_load(doc, face, magnitude, direction, point=point,
+                                   moment=moment or (0.0, 0.0, 0.0), label=label)
+    return obj
+
+
+def loads(doc) -> list:
+    """The document's load objects."""
+    from .cad import loadobjects
+
+    return loadobjects.load_objects(_document(doc))
+
+
 # --------------------------------------------------------------------------- forbidden faces
 
 
@@ -483,7 +532,9 @@ __all__ = [
     "T_FORBID",
     "T_FRICTION",
     "T_MASS",
+    "T_LOAD",
     "T_MOVABLE",
+    "add_load",
     "allow_faces",
     "analyze",
     "clean_options",
@@ -494,6 +545,7 @@ __all__ = [
     "forbidden_faces",
     "forget_prepared",
     "last_run",
+    "loads",
     "prepare",
     "result_group",
     "set_density",

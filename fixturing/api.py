@@ -10,6 +10,8 @@ From a ``freecadcmd`` macro::
 
 from __future__ import annotations
 
+import dataclasses
+
 import os
 import time
 from dataclasses import dataclass, field
@@ -435,7 +437,7 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
                                  else time_limit, unit="s", positive=True)
     grid_spacing = validate.number("grid_spacing", 0.0 if grid_spacing is None else grid_spacing,
                                    unit="mm", minimum=0.0)
-    if mode == "loads" and not loads:
+    if mode == "loads" and not loads and not _may_hold_loads(source):
         raise InputError("--mode loads needs at least one --load PART FX FY FZ")
     settings = SynthesisSettings(
         mode=mode, fewest=bool(fewest),
@@ -456,6 +458,13 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     # candidates, LPs, MIP and verification), not each solve's alone.
     with _limits(time_limit), run_deadline(time_limit if fewest else None):
         loaded = _load(source, fixed, density, gravity, tolerance, popts, progress, fr)
+        doc_loads = document_loads(source, loaded.assembly, loaded.doc)
+        if doc_loads:
+            loads = tuple(loads) + tuple(doc_loads)
+            settings = dataclasses.replace(settings, loads=tuple(loads))
+        if mode == "loads" and not loads:
+            raise InputError("--mode loads needs at least one --load PART FX FY FZ, or a load "
+                             "object in the document's Loads group")
         options = FixtureOptions(
             synthesis=settings,
             regions=RegionSettings(forbid=list(forbid), approach=list(approach), tip_radius=tip,
@@ -488,6 +497,42 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
         between = [c for c in res.contacts if c.b >= 0]
         run.quality = _fixture_quality(res, between, out.synthesis, backend, settings.loads)
     return run
+
+
+def _may_hold_loads(source) -> bool:
+    """True when ``source`` may hold load objects (an open document or an FCStd file)."""
+    if not isinstance(source, (str, os.PathLike)):
+        return True
+    return os.fspath(source).lower().endswith(".fcstd")
+
+
+def document_loads(source, assembly, doc=None) -> list:
+    """Process loads stored in the document's ``Loads`` group (:mod:`fixturing.cad.loadobjects`).
+
+    Parameters
+    ----------
+    source : path or App.Document
+    assembly : Assembly
+        The parts the loads are resolved against.
+    doc : App.Document, optional
+        The open document, when the run has one.
+
+    Returns
+    -------
+    list of Load
+        Empty for STEP files and documents without load objects.
+    """
+    if doc is None and isinstance(source, (str, os.PathLike)):
+        from .cad.proxies import saved_proxy_classes
+
+        path = os.fspath(source)
+        if not path.lower().endswith(".fcstd"):
+            return []
+        if "fixturing.cad.loadobjects.LoadProxy" not in saved_proxy_classes(path).values():
+            return []
+    from .cad.loadobjects import loads_from_source
+
+    return loads_from_source(doc if doc is not None else source, assembly)
 
 
 def _fixture_quality(res, between, syn, backend, loads=()):

@@ -161,7 +161,12 @@ def closure_path(source, *, parts: Sequence[str] = (), fixels=None, fixed: Seque
         if asm.parts[i].fixed:
             raise InputError(f"--part {asm.parts[i].display} is fixed: it needs no closure")
     contacts = list(run.analysis.contacts) + fx
-    q = fixture_quality(asm, contacts, parts=idx, mu=friction, edges=cone_edges, backend=backend)
+    per_part: dict = {}
+    for k, ld in enumerate(api.document_loads(source, asm), 1):
+        per_part.setdefault(asm.index(ld.part), []).append((ld.name or f"load {k}", ld.force,
+                                                             ld.moment, ld.at))
+    q = fixture_quality(asm, contacts, parts=idx, mu=friction, edges=cone_edges, backend=backend,
+                        loads=per_part or None)
     return ClosureRun(run, fx, where, q)
 
 

@@ -268,7 +268,7 @@ def _is_result_object(props: list[str], obj: Any) -> bool:
     without the workbench restores ``Proxy`` as None)."""
     if "Role" in props and getattr(obj, "Role", "") == RESULT_ROLE:
         return True
-    if "MarkerRadius" in props and ("PartA" in props or "LoadRole" in props):
+    if ("PartA" in props and "MarkerRadius" in props) or "LoadRole" in props:
         return True  # contact markers and process loads
     return "PartName" in props and ("PinLength" in props or "ArrowLength" in props)
 

@@ -22,6 +22,8 @@ STOPS: tuple[tuple[float, tuple[float, float, float]], ...] = (
 LOCATOR_GREY = (0.36, 0.38, 0.42)
 #: Fall-down motion arrows.
 ARROW_RED = (0.85, 0.05, 0.05)
+#: Process load arrows.
+LOAD_BROWN = (0.56, 0.35, 0.01)
 
 
 def is_zero_force(force: float, largest: float) -> bool:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from ..core.colors import (  # noqa: F401 - re-exported for the GUI modules
     ARROW_RED,
+    LOAD_BROWN,
     LOCATOR_GREY,
     STOPS,
     UTILISATION_STOPS,

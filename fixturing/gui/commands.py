@@ -208,6 +208,41 @@ class ForbidFacesCommand(_Command):
         return _idle_doc() and bool(Gui.Selection.getSelectionEx())
 
 
+class AddLoadCommand(_Command):
+    NAME = "Fixturing_AddLoad"
+    MENU = "Add process load..."
+    TIP = ("Place a process load (clamping or machining force) on the face picked in the 3-D "
+           "view; Loads mode holds gravity plus each load")
+
+    def Activated(self):  # noqa: N802
+        doc = _doc()
+        picks = selection.picked_faces(doc)
+        if len(picks) != 1:
+            runner.tell("Fixturing", "Pick one face." if picks else "No face selected.",
+                        "Select the one face the load acts on in the 3-D view first.", warning=True)
+            return
+        face, point = picks[0]
+        dialog = dialogs.LoadDialog(face)
+        if not runner.exec_dialog(dialog):
+            return
+        values = dialog.values()
+        kwargs = {"point": list(point) if point is not None else None, "label": values["label"]}
+        direction = values["direction"]
+        try:
+            runner.doc_call("add_load", doc, face, values["magnitude"],
+                            list(direction) if direction is not None else None, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - shown in words
+            runner.show_error(exc, action="add the load", doc=doc)
+            return
+        from . import viewproviders
+
+        viewproviders.attach_loads(doc)
+        runner.status(f"load of {values['magnitude']:g} N placed on {face}")
+
+    def IsActive(self):  # noqa: N802
+        return _idle_doc() and bool(Gui.Selection.getSelectionEx())
+
+
 class AnimateFallCommand(_Command):
     NAME = "Fixturing_AnimateFall"
     MENU = "Show fall-down motion"
@@ -288,7 +323,8 @@ class PreferencesCommand(_Command):
 
 
 _CLASSES = (AnalyzeCommand, SynthesizeCommand, MarkFixedCommand, MarkMovableCommand,
-            SetDensityCommand, SetFrictionCommand, ForbidFacesCommand, AnimateFallCommand, ClearResultsCommand,
+            SetDensityCommand, SetFrictionCommand, ForbidFacesCommand, AddLoadCommand, AnimateFallCommand,
+            ClearResultsCommand,
             ExportReportCommand, PreferencesCommand)
 
 #: Every command name, in menu order.
@@ -296,7 +332,7 @@ COMMANDS = [cls.NAME for cls in _CLASSES]
 #: The toolbar ("Separator" entries split it).
 TOOLBAR = ["Fixturing_Analyze", "Fixturing_Synthesize", "Separator",
            "Fixturing_MarkFixed", "Fixturing_MarkMovable", "Fixturing_SetDensity",
-           "Fixturing_SetFriction", "Fixturing_ForbidFaces", "Separator",
+           "Fixturing_SetFriction", "Fixturing_ForbidFaces", "Fixturing_AddLoad", "Separator",
            "Fixturing_AnimateFall", "Fixturing_ClearResults", "Fixturing_ExportReport"]
 #: The "Fixturing" menu.
 MENU = TOOLBAR + ["Separator", "Fixturing_Preferences"]

@@ -19,6 +19,8 @@ MODES = (
     ("gravity", "Gravity", "Hold the parts against their weight only"),
     ("robust", "Robust", "Hold the parts against their weight and small disturbances"),
     ("immobilise", "Immobilise", "Hold the parts against any load"),
+    ("loads", "Loads", "Hold the parts against their weight plus each process load of the "
+                       "document's Loads group"),
 )
 
 
@@ -38,13 +40,15 @@ def _spin(name: str, lo: float, hi: float, decimals: int, suffix: str = "", spec
     return box
 
 
-def mode_combo(name: str = "fixturing_mode") -> QtGui.QComboBox:
+def mode_combo(name: str = "fixturing_mode", loads: bool = False) -> QtGui.QComboBox:
+    """The synthesis modes (``loads`` too, where a run has the document's loads at hand)."""
     combo = QtGui.QComboBox()
     combo.setObjectName(name)
-    for i, (key, text, tip) in enumerate(MODES):
+    modes = [m for m in MODES if loads or m[0] != "loads"]
+    for i, (key, text, tip) in enumerate(modes):
         combo.addItem(text, key)
         combo.setItemData(i, tip, QtCore.Qt.ToolTipRole)
-    combo.setToolTip("What the fixture must resist:\n" + "\n".join(f"{t}: {d}" for _, t, d in MODES))
+    combo.setToolTip("What the fixture must resist:\n" + "\n".join(f"{t}: {d}" for _, t, d in modes))
     return combo
 
 
@@ -165,6 +169,77 @@ class FrictionDialog(QtGui.QDialog):
     def values(self) -> dict:
         """``{"friction": mu}``."""
         return {"friction": float(self.friction.value())}
+
+
+# --------------------------------------------------------------------------- process loads
+
+#: Directions offered for a load: key, text, vector (None: into the face).
+LOAD_DIRECTIONS = (
+    ("normal", "Into the face", None),
+    ("+x", "+X", (1.0, 0.0, 0.0)), ("-x", "-X", (-1.0, 0.0, 0.0)),
+    ("+y", "+Y", (0.0, 1.0, 0.0)), ("-y", "-Y", (0.0, -1.0, 0.0)),
+    ("+z", "+Z", (0.0, 0.0, 1.0)), ("-z", "-Z", (0.0, 0.0, -1.0)),
+    ("custom", "Custom", "custom"),
+)
+
+
+class LoadDialog(QtGui.QDialog):
+    """Ask for the direction and magnitude of a process load on a picked face."""
+
+    def __init__(self, face: str, parent=None):
+        super().__init__(parent or runner.main_window())
+        self.setObjectName("fixturing_load_dialog")
+        self.setWindowTitle("Fixturing: process load")
+        self.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing_AddLoad")))
+        layout = QtGui.QVBoxLayout(self)
+        intro = QtGui.QLabel(f"On face: <b>{face}</b>")
+        intro.setWordWrap(True)
+        layout.addWidget(intro)
+        form = QtGui.QFormLayout()
+        self.magnitude = _spin("fixturing_load_magnitude", 0.001, 1e7, 3, " N", step=1.0,
+                               tip="Magnitude of the force (a clamping or machining force)")
+        self.magnitude.setValue(10.0)
+        self.direction = QtGui.QComboBox()
+        self.direction.setObjectName("fixturing_load_direction")
+        for key, text, _vec in LOAD_DIRECTIONS:
+            self.direction.addItem(text, key)
+        self.direction.setToolTip("Direction of the force; 'Into the face' pushes against the "
+                                  "face's outward normal at the point")
+        custom = QtGui.QHBoxLayout()
+        self.custom = []
+        for axis in "XYZ":
+            box = _spin(f"fixturing_load_d{axis.lower()}", -1e6, 1e6, 3, step=0.1,
+                        tip=f"{axis} component of the custom direction")
+            custom.addWidget(box)
+            self.custom.append(box)
+        self.custom[2].setValue(-1.0)
+        self.label = QtGui.QLineEdit()
+        self.label.setObjectName("fixturing_load_label")
+        self.label.setPlaceholderText("automatic")
+        form.addRow("Magnitude:", self.magnitude)
+        form.addRow("Direction:", self.direction)
+        form.addRow("Custom:", custom)
+        form.addRow("Name:", self.label)
+        layout.addLayout(form)
+        _object_dialog_footer(self, layout, "The load acts at the picked point (or the face's "
+                                            "centre). 'Synthesise fixture' in Loads mode holds "
+                                            "gravity plus each load.")
+        self.direction.currentIndexChanged.connect(self._update)
+        self._update()
+
+    def _update(self, *_):
+        custom = self.direction.itemData(self.direction.currentIndex()) == "custom"
+        for box in self.custom:
+            box.setEnabled(custom)
+
+    def values(self) -> dict:
+        """``{"magnitude": N, "direction": (x, y, z) or None, "label": str}``."""
+        key = self.direction.itemData(self.direction.currentIndex())
+        vec = dict((k, v) for k, _t, v in LOAD_DIRECTIONS)[key]
+        if vec == "custom":
+            vec = tuple(float(b.value()) for b in self.custom)
+        return {"magnitude": float(self.magnitude.value()), "direction": vec,
+                "label": self.label.text().strip()}
 
 
 # --------------------------------------------------------------------------- preferences

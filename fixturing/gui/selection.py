@@ -38,15 +38,21 @@ def _leaf(obj, sub: str):
 
 def selected_faces(doc) -> list[str]:
     """Selected faces of ``doc`` as ``Object.FaceN`` strings."""
+    return [entry for entry, _point in picked_faces(doc)]
+
+
+def picked_faces(doc) -> list[tuple[str, tuple | None]]:
+    """Selected faces of ``doc``: (``Object.FaceN``, picked point in mm or None)."""
     if doc is None:
         return []
-    out: list[str] = []
+    out: list[tuple[str, tuple | None]] = []
     try:  # unresolved: the top-level object and the full sub-name through links
         picks = Gui.Selection.getSelectionEx(doc.Name, 0)
     except TypeError:
         picks = Gui.Selection.getSelectionEx(doc.Name)
     for sel in picks:
-        for sub in sel.SubElementNames:
+        points = list(getattr(sel, "PickedPoints", []) or [])
+        for k, sub in enumerate(sel.SubElementNames):
             obj, element = _leaf(sel.Object, sub)
             if not element.startswith("Face") or _ours(obj):
                 continue
@@ -55,8 +61,9 @@ def selected_faces(doc) -> list[str]:
             # names the part uniquely (fixturing.core.names matches it).
             path = sub.rsplit(".", 1)[0] if "." in sub else ""
             entry = f"{sel.Object.Name}.{path}.{element}" if path else f"{obj.Name}.{element}"
-            if entry not in out:
-                out.append(entry)
+            if all(entry != e for e, _p in out):
+                p = points[k] if k < len(points) and len(points) == len(sel.SubElementNames) else None
+                out.append((entry, None if p is None else (float(p.x), float(p.y), float(p.z))))
     return out
 
 

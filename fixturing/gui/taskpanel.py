@@ -225,7 +225,7 @@ class SynthesisTaskPanel:
         # their fields when a row is too wide, and the long texts are tooltips.
         form = QtGui.QFormLayout()
         form.setRowWrapPolicy(QtGui.QFormLayout.WrapLongRows)
-        self.mode = dialogs.mode_combo("fixturing_mode")
+        self.mode = dialogs.mode_combo("fixturing_mode", loads=True)
         dialogs.set_mode(self.mode, str(prefs["mode"]))
         self.tolerance = dialogs._spin("fixturing_tolerance", 0.0, 1000.0, 5, " mm", special="automatic",
                                        step=0.001, tip="Largest gap still counted as contact")

@@ -144,6 +144,16 @@ class ViewProviderContactMarker(_ViewProvider):
         _draw_in_front(vobj)
 
 
+class ViewProviderLoad(_ViewProvider):
+    """A process load: an arrow whose tip touches the point of application."""
+
+    ICON = "Fixturing_AddLoad"
+
+    def attach(self, vobj):
+        super().attach(vobj)
+        _draw_in_front(vobj)
+
+
 class ViewProviderFallArrow(_ViewProvider):
     """The fall-down motion of one part, drawn in front of the parts.
 
@@ -236,6 +246,7 @@ def attach_all(doc, only_new: bool = True) -> int:
     from ..cad.objects import RESULT_ROLE
 
     count = 0
+    attach_loads(doc)
     for obj in list(getattr(doc, "Objects", []) or []):
         if getattr(obj, "Role", "") != RESULT_ROLE:
             continue
@@ -291,6 +302,21 @@ def install() -> bool:
         for doc in App.listDocuments().values():
             attach_all(doc)
     return True
+
+
+def attach_loads(doc) -> int:
+    """Give the document's load objects their view provider and colour; returns how many."""
+    from ..cad.loadobjects import load_objects
+
+    count = 0
+    for obj in load_objects(doc):
+        vobj = getattr(obj, "ViewObject", None)
+        if vobj is None or isinstance(getattr(vobj, "Proxy", None), ViewProviderLoad):
+            continue
+        _set_proxy(obj, ViewProviderLoad)
+        _paint(obj, colors.LOAD_BROWN)
+        count += 1
+    return count
 
 
 def paint_pins(grp, by: str = BY_FORCE) -> dict:

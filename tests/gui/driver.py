@@ -331,6 +331,41 @@ def _():
             "after_undo": "Friction" in doc.LeaningBox.PropertiesList, "pending": PILOT.pending()}
 
 
+@step("add_load")
+def _():
+    doc = STATE["doc"]
+    from fixturing.cad import loadobjects
+
+    seen = {}
+
+    def load(dialog):
+        dialog.grab().save(os.path.join(TMP, "dialog_load.png"))
+        dialog.findChild(QtGui.QDoubleSpinBox, "fixturing_load_magnitude").setValue(15.0)
+        combo = dialog.findChild(QtGui.QComboBox, "fixturing_load_direction")
+        combo.setCurrentIndex(combo.findData("-x"))
+        seen["name"] = dialog.objectName()
+        dialog.accept()
+
+    select(doc, "StandingBox", "Face2")
+    undo_before = len(doc.UndoNames)
+    PILOT.expect("load", load)
+    Gui.runCommand("Fixturing_AddLoad")
+    obs = loadobjects.load_objects(doc)
+    info = {"count": len(obs), "dialog": seen.get("name"), "steps": len(doc.UndoNames) - undo_before,
+            "undo_name": doc.UndoNames[0] if doc.UndoNames else "", "pending": PILOT.pending()}
+    if obs:
+        ob = obs[0]
+        box = doc.StandingBox.Shape.Faces[1]
+        info.update({"part": ob.PartName, "face": ob.Face, "magnitude": ob.Magnitude.getValueAs("N"),
+                     "direction": [ob.Direction.x, ob.Direction.y, ob.Direction.z],
+                     "on_face": box.distToShape(__import__("Part").Vertex(ob.Point))[0],
+                     "view_proxy": type(ob.ViewObject.Proxy).__name__,
+                     "colour": [round(c, 2) for c in ob.ViewObject.ShapeColor[:3]]})
+    doc.undo()  # the later steps run on the document as it was
+    info["after_undo"] = len(loadobjects.load_objects(doc))
+    return info
+
+
 @step("analyze")
 def _():
     doc = STATE["doc"]

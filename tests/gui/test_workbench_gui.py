@@ -14,7 +14,8 @@ import pytest
 
 ALL_COMMANDS = [
     "Fixturing_Analyze", "Fixturing_Synthesize", "Fixturing_MarkFixed", "Fixturing_MarkMovable",
-    "Fixturing_SetDensity", "Fixturing_SetFriction", "Fixturing_ForbidFaces", "Fixturing_AnimateFall",
+    "Fixturing_SetDensity", "Fixturing_SetFriction", "Fixturing_ForbidFaces", "Fixturing_AddLoad",
+    "Fixturing_AnimateFall",
     "Fixturing_ClearResults", "Fixturing_ExportReport", "Fixturing_Preferences",
 ]
 
@@ -74,6 +75,18 @@ def test_set_friction_dialog_is_one_undo_step(step):
     assert r["group"] == "Fixturing"
     assert r["steps"] == 1 and r["undo_name"] == "Fixturing: set friction"
     assert not r["after_undo"] and r["pending"] == 0
+
+
+def test_add_load_on_a_picked_face_is_one_undo_step(step):
+    r = step("add_load")
+    assert r["dialog"] == "fixturing_load_dialog" and r["pending"] == 0
+    assert r["count"] == 1 and r["steps"] == 1 and r["undo_name"] == "Fixturing: add load"
+    assert r["part"] == "StandingBox" and r["face"] == "Face2"
+    assert r["magnitude"] == pytest.approx(15.0)
+    assert r["direction"] == pytest.approx([-1.0, 0.0, 0.0])
+    assert r["on_face"] < 1e-6
+    assert r["view_proxy"] == "ViewProviderLoad"
+    assert r["after_undo"] == 0
 
 
 def test_density_and_mass_dialog(step):
@@ -229,5 +242,6 @@ def test_recorded_lines_call_actions(gui_run):
     calls = [re.match(r"fa\.(\w+)\(App\.getDocument\('table_and_boxes'\)", ln) for ln in lines]
     assert all(calls), lines
     names = [m.group(1) for m in calls]
-    assert names == ["set_fixed", "set_fixed", "set_density", "set_density", "set_friction", "analyze",
+    assert names == ["set_fixed", "set_fixed", "set_density", "set_density", "set_friction", "add_load",
+                     "analyze",
                      "forbid_faces", "fixture", "export_report", "clear_results"]

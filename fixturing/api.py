@@ -499,6 +499,27 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     return run
 
 
+def add_quality(run: Run) -> Run:
+    """Compute ``run.quality`` of a fixture run (closure, epsilons, margins) if it is missing.
+
+    The GUI asks for it after the synthesis (in its worker thread); the
+    command line passes ``quality=True`` instead.
+
+    Returns
+    -------
+    Run
+        The same run.
+    """
+    syn = run.synthesis
+    if run.quality is not None or syn is None or run.fixture_options is None:
+        return run
+    res = run.analysis
+    between = [c for c in res.contacts if c.b >= 0]
+    opts = run.fixture_options
+    run.quality = _fixture_quality(res, between, syn, opts.backend, opts.synthesis.loads)
+    return run
+
+
 def _may_hold_loads(source) -> bool:
     """True when ``source`` may hold load objects (an open document or an FCStd file)."""
     if not isinstance(source, (str, os.PathLike)):

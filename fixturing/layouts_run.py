@@ -9,7 +9,7 @@ position per point fixel) and ranked by epsilon L1.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -30,6 +30,8 @@ class LayoutsRun:
     search: LayoutSearch
     ranked: list[RankedLayout]
     length: float
+    #: Force direction (into the part) of each contact pair, for drawing pins.
+    normals: list = field(default_factory=list)
 
 
 def layouts_path(source, *, part: str, max_elements: int = 7, top: int = 10,
@@ -69,7 +71,8 @@ def layouts_path(source, *, part: str, max_elements: int = 7, top: int = 10,
     search = search_layouts(_with_root(cps, base), max_elements=max_elements, backend=backend)
     ranked = [realise(lay, sp, base, com, L, friction) for lay in search.layouts]
     ranked.sort(key=lambda r: (-r.epsilon, len(r.pairs)))
-    return LayoutsRun(asm.parts[p].label, [c.name for c in cps], search, ranked[:top], L)
+    return LayoutsRun(asm.parts[p].label, [c.name for c in cps], search, ranked[:top], L,
+                      normals=[tuple(float(c) for c in q.normal) for q in sp])
 
 
 def _with_root(cps, base):

@@ -72,6 +72,12 @@ def write_results(doc, run, *, label: str = "Fixture") -> object:
     grp.Verified = bool(syn.ok) if syn is not None else res.verdict != "unstable"
     set_value(grp, "TotalForce", float(syn.total_force) if syn is not None else 0.0)
     set_value(grp, "GapTolerance", float(res.tolerances.gap))
+    quality = getattr(run, "quality", None)
+    if quality is not None:
+        grp.addProperty("App::PropertyStringList", "Quality", "Fixturing",
+                        "Closure, epsilon and margins of the fixture, in words")
+        grp.Quality = list(quality.summary_lines(res.assembly))
+        grp.setEditorMode("Quality", 1)
     pin_len, pin_r = _sizes(run)
     objs_by_part = _objects_by_part(doc, run)
     use = utilisation_of(run)

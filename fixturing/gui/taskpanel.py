@@ -164,6 +164,12 @@ class UtilisationScale(QtGui.QWidget):
         painter.end()
 
 
+def _html(text: str) -> str:
+    from html import escape
+
+    return escape(str(text))
+
+
 def _swatch(color, size: int = 12) -> QtGui.QIcon:
     pix = QtGui.QPixmap(size, size)
     pix.fill(QtGui.QColor(colors.to_hex(color)))
@@ -195,7 +201,9 @@ class SynthesisTaskPanel:
         self.setup = self._build_setup(prefs)
         self.forbidden_box = self._build_forbidden()
         self.result_box = self._build_result()
-        self.form = [self.setup, self.forbidden_box, self.result_box]
+        self.layouts_box = self._build_layouts()
+        self.form = [self.setup, self.forbidden_box, self.result_box, self.layouts_box]
+        self.layout_run = None
         for entry in docsettings.forbidden(doc):
             self._add_forbidden_item(entry)
         grp = actions.result_group(doc)
@@ -326,6 +334,15 @@ class SynthesisTaskPanel:
         self.after.setWordWrap(True)
         layout.addWidget(self.before)
         layout.addWidget(self.after)
+        self.quality = QtGui.QLabel("")
+        self.quality.setObjectName("fixturing_quality")
+        self.quality.setWordWrap(True)
+        self.quality.setToolTip("Closure (held against any load), Ferrari-Canny epsilon (L1: unit sum "
+                                "of contact forces, Linf: unit largest force; moments divided by L), "
+                                "the centre of mass inside the support polygon and the tilt of "
+                                "gravity the fixture takes")
+        self.quality.setVisible(False)
+        layout.addWidget(self.quality)
         legend = QtGui.QHBoxLayout()
         self.legend = ColorScale()
         grey = QtGui.QLabel()
@@ -381,6 +398,154 @@ class SynthesisTaskPanel:
         self.table.itemSelectionChanged.connect(self._select_pins)
         layout.addWidget(self.table)
         return w
+
+    def _build_layouts(self) -> QtGui.QWidget:
+        w = QtGui.QWidget()
+        w.setObjectName("fixturing_layouts_box")
+        w.setWindowTitle("Layouts")
+        w.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing_Fixel")))
+        layout = QtGui.QVBoxLayout(w)
+        row = QtGui.QHBoxLayout()
+        row.addWidget(QtGui.QLabel("Part:"))
+        self.layout_part = QtGui.QComboBox()
+        self.layout_part.setObjectName("fixturing_layout_part")
+        self.layout_part.setToolTip("The part whose fixture layouts are enumerated (seed 001's "
+                                    "search over sets of contact pairs); run an analysis first")
+        row.addWidget(self.layout_part, 1)
+        layout.addLayout(row)
+        self.layouts_button = QtGui.QPushButton("Find layouts")
+        self.layouts_button.setObjectName("fixturing_layouts_find")
+        self.layouts_button.setToolTip("Enumerate topologically different layouts of point fixels "
+                                       "on the part's open faces, ranked by epsilon")
+        self.layouts_button.clicked.connect(self.find_layouts)
+        layout.addWidget(self.layouts_button)
+        self.layouts = QtGui.QListWidget()
+        self.layouts.setObjectName("fixturing_layouts")
+        self.layouts.setWordWrap(True)
+        self.layouts.setMinimumHeight(90)
+        self.layouts.setToolTip("Select a layout to see its pins (drawn in the view only; the "
+                                "document does not change)")
+        self.layouts.currentRowChanged.connect(self.show_layout)
+        layout.addWidget(self.layouts)
+        steps = QtGui.QHBoxLayout()
+        self.layout_prev = QtGui.QPushButton("Previous")
+        self.layout_prev.setObjectName("fixturing_layout_prev")
+        self.layout_prev.clicked.connect(lambda: self.step_layout(-1))
+        self.layout_next = QtGui.QPushButton("Next")
+        self.layout_next.setObjectName("fixturing_layout_next")
+        self.layout_next.clicked.connect(lambda: self.step_layout(1))
+        steps.addWidget(self.layout_prev)
+        steps.addWidget(self.layout_next)
+        layout.addLayout(steps)
+        self.layouts_status = QtGui.QLabel("")
+        self.layouts_status.setObjectName("fixturing_layouts_status")
+        self.layouts_status.setWordWrap(True)
+        layout.addWidget(self.layouts_status)
+        return w
+
+    def _fill_layout_parts(self, run) -> None:
+        if run is None:
+            return
+        current = self.layout_part.currentText()
+        self.layout_part.clear()
+        for p in run.analysis.assembly.parts:
+            if not p.fixed:
+                self.layout_part.addItem(p.label or p.name, p.name)
+        k = self.layout_part.findText(current)
+        if k >= 0:
+            self.layout_part.setCurrentIndex(k)
+
+    # ------------------------------------------------------------------ layouts
+
+    def find_layouts(self):
+        """Enumerate and rank the layouts of the chosen part (the Find layouts button)."""
+        from .. import layouts_run
+
+        doc = self.doc
+        if doc is None:
+            return None
+        if self.layout_part.count() == 0:
+            self._fill_layout_parts(actions.last_run(doc))
+        if self.layout_part.count() == 0:
+            self.layouts_status.setText("Run an analysis or synthesis first: the parts come from it.")
+            return None
+        part = str(self.layout_part.itemData(self.layout_part.currentIndex()))
+        mu = float(self.friction.value())
+        forbid = self.forbidden_entries()
+        self.layouts_button.setEnabled(False)
+        try:
+            lr = runner.run_in_background(
+                lambda: layouts_run.layouts_path(doc, part=part, top=10, friction=mu, forbid=forbid),
+                label=f"Enumerating fixture layouts of {self.layout_part.currentText()}...")
+        except runner.Cancelled:
+            self.layouts_status.setText("Layout search cancelled.")
+            return None
+        except Exception as exc:  # noqa: BLE001 - shown in words
+            runner.show_error(exc, action="enumerate layouts", doc=doc)
+            return None
+        finally:
+            self.layouts_button.setEnabled(True)
+        self.set_layouts(lr)
+        return lr
+
+    def set_layouts(self, lr) -> None:
+        """Fill the list from a :class:`fixturing.layouts_run.LayoutsRun`."""
+        from . import preview
+
+        self.layout_run = lr
+        self.layouts.blockSignals(True)
+        self.layouts.clear()
+        for k, r in enumerate(lr.ranked, 1):
+            state = "closure" if r.closed else "no closure"
+            text = f"{k}. {state}, epsilon {r.epsilon:.3g}: {', '.join(r.names)}"
+            item = QtGui.QListWidgetItem(text)
+            item.setToolTip(text)
+            self.layouts.addItem(item)
+        self.layouts.blockSignals(False)
+        s = lr.search
+        self.layouts_status.setText(f"{lr.part}: {len(s.layouts)} candidate layout(s), "
+                                    f"{s.checked} of {s.tree_size} nodes checked; best {len(lr.ranked)} "
+                                    "listed.")
+        preview.clear(self.doc)
+        if lr.ranked:
+            self.layouts.setCurrentRow(0)
+
+    def show_layout(self, row: int) -> int:
+        """Draw the pins of layout ``row`` (preview only); returns the pins drawn."""
+        from . import preview
+
+        doc = self.doc
+        lr = self.layout_run
+        if doc is None or lr is None or not 0 <= row < len(lr.ranked):
+            preview.clear(doc)
+            return 0
+        r = lr.ranked[row]
+        pins = self._layout_pins(r)
+        size = 2.0 * lr.length
+        count = preview.show(doc, pins, 0.25 * size, 0.025 * size)
+        self.layouts_status.setText(f"Layout {row + 1} of {len(lr.ranked)}: {count} pin(s) shown "
+                                    f"(epsilon {r.epsilon:.3g}); the document is unchanged.")
+        return count
+
+    def _layout_pins(self, r) -> list:
+        """(point, normal into the part) of every pin of a ranked layout."""
+        lr = self.layout_run
+        normals = getattr(lr, "normals", None) or []
+        out = []
+        for idx, pts in zip(r.pairs, r.points):
+            n = normals[idx] if idx < len(normals) else (0.0, 0.0, 1.0)
+            for pt in pts:
+                out.append((tuple(float(c) for c in pt), tuple(float(c) for c in n)))
+        return out
+
+    def step_layout(self, delta: int) -> int:
+        """Show the previous (-1) or next (+1) layout; returns the row shown."""
+        n = self.layouts.count()
+        if n == 0:
+            return -1
+        row = (max(self.layouts.currentRow(), 0) + delta) % n
+        self.layouts.setCurrentRow(row)
+        return row
 
     # ------------------------------------------------------------------ options
 
@@ -486,6 +651,13 @@ class SynthesisTaskPanel:
         self.before.setText(f"<b>Without fixture:</b> {before}")
         self.after.setText(f"<b>With fixture:</b> {after}" if after else "")
         self.group_name = grp.Name
+        self._fill_layout_parts(run)
+        lines = list(getattr(grp, "Quality", []) or [])
+        if not lines and run is not None and getattr(run, "quality", None) is not None:
+            lines = run.quality.summary_lines(run.analysis.assembly)
+        self.quality.setText("<b>Quality:</b><ul style='margin-left:-20px'>"
+                             + "".join(f"<li>{_html(t)}</li>" for t in lines) + "</ul>" if lines else "")
+        self.quality.setVisible(bool(lines))
         pins = viewproviders.fixels_of(grp)
         force_painted = viewproviders.pin_colors(grp)
         frictional = viewproviders.has_utilisation(grp)
@@ -601,6 +773,9 @@ class SynthesisTaskPanel:
 
     def _close(self):
         global _current
+        from . import preview
+
+        preview.clear(self.doc)
         if _current is self:
             _current = None
         try:

@@ -62,10 +62,14 @@ def _solve(doc, kind: str, options: dict, function, label: str, noun: str, verb:
 
 
 def _solved(run):
-    """The run, with its friction utilisation computed here (the worker thread)."""
+    """The run, with its friction utilisation and quality computed here (the worker thread)."""
     from ..cad.results import utilisation_of
 
     utilisation_of(run)
+    try:
+        api.add_quality(run)
+    except Exception:  # noqa: BLE001 - the metrics are extra: the fixture stands without them
+        pass
     return run
 
 

@@ -356,7 +356,7 @@ def _():
     if obs:
         ob = obs[0]
         box = doc.StandingBox.Shape.Faces[1]
-        info.update({"part": ob.PartName, "face": ob.Face, "magnitude": ob.Magnitude.getValueAs("N"),
+        info.update({"part": ob.PartName, "face": ob.Face, "magnitude": float(ob.Magnitude.getValueAs("N")),
                      "direction": [ob.Direction.x, ob.Direction.y, ob.Direction.z],
                      "on_face": box.distToShape(__import__("Part").Vertex(ob.Point))[0],
                      "view_proxy": type(ob.ViewObject.Proxy).__name__,

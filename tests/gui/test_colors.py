@@ -71,7 +71,7 @@ def test_initgui_imports_nothing_heavy_at_top_level():
 def test_every_command_has_an_icon():
     text = (ROOT / "fixturing" / "gui" / "commands.py").read_text(encoding="utf-8")
     names = sorted(set(__import__("re").findall(r'NAME = "(Fixturing_\w+)"', text)))
-    assert len(names) == 11
+    assert len(names) == 12
     for name in names:
         path = ROOT / "resources" / "icons" / f"{name}.svg"
         assert path.is_file(), name

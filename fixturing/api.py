@@ -93,6 +93,9 @@ class Run:
             return ANALYSIS
         return self.fixture_options.synthesis.mode
     quality: Any = None
+    #: Other layouts for the report's quality table: (name, quality dict,
+    #: fixel count, total force), e.g. from :mod:`fixturing.alternatives`.
+    alternatives: list = field(default_factory=list)
 
 
 def _prefs():

@@ -118,6 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--at", nargs=3, action=_AtAction, metavar=("X", "Y", "Z"),
                    help="point (mm) where the preceding --load acts (default its centre of mass)")
     f.add_argument("--fewest", action="store_true", help="fewest fixels (mixed-integer program)")
+    f.add_argument("--compare-modes", action="store_true",
+                   help="also synthesise in the other modes and compare their quality in the report")
     f.add_argument("--elements", nargs="+", default=None, metavar="KIND",
                    help="fixture elements synthesis may use: point line plane (default point)")
     f.add_argument("--tip-radius", type=float, default=None, metavar="MM", help="fixel tip radius")
@@ -379,6 +381,10 @@ def _fixture(api, args) -> int:
 
         opts["loads"] = [parse_load(tokens, at, f"load {k}") for k, (tokens, at) in enumerate(args.load, 1)]
     run = api.fixture_path(args.input, **opts)
+    if args.compare_modes and run.synthesis is not None:
+        from .alternatives import mode_alternatives
+
+        run.alternatives = mode_alternatives(run)
     from .core.words import describe_face
 
     res, syn = run.analysis, run.synthesis
@@ -406,6 +412,8 @@ def _fixture(api, args) -> int:
         if getattr(run, "quality", None) is not None:
             for line in run.quality.summary_lines(res.assembly):
                 print(f"  quality: {line}")
+        for name, _q, n, total in run.alternatives:
+            print(f"  compare: {name}: {n} fixel(s), {total:.4g} N")
         for line in run.advice:
             print(f"  try: {line}")
     _outputs(api, args, run, json_path=args.json, report=args.report, csv_path=args.csv, save=args.save)

@@ -91,7 +91,9 @@ def write_outputs(run, *, json_path=None, report=None, csv_path=None, save=None,
                 out.stage(report, lambda p: write_html(p, run.analysis, run.synthesis,
                                                        settings=run.settings,
                                                        extra_pictures=extra_pictures,
-                                                       quality=quality),
+                                                       quality=quality,
+                                                       alternatives=list(getattr(run, "alternatives",
+                                                                                 None) or [])),
                           _check_html)
         if csv_path:
             from .report.csvout import write_contacts_csv, write_fixels_csv

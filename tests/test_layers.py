@@ -26,6 +26,7 @@ LAYERS = {
     "fixturing.cli": 2,
     "fixturing.closure_run": 2,
     "fixturing.layouts_run": 2,
+    "fixturing.alternatives": 2,
     "fixturing.batch": 2,
     "fixturing.outputs": 2,
     "fixturing.layouts_run": 2,

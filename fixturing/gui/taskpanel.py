@@ -164,6 +164,19 @@ class UtilisationScale(QtGui.QWidget):
         painter.end()
 
 
+def _use_tip(pin) -> str:
+    """Tooltip of a pin's utilisation: the equilibrium it comes from."""
+    from ..cad.objects import value_in
+
+    if "Utilisation" not in pin.PropertiesList:
+        return ""
+    fn, ft = value_in(pin, "NormalForce", "N"), value_in(pin, "TangentialForce", "N")
+    return (f"Friction utilisation |f_t| / (mu f_n) = {float(pin.Utilisation):.3g} (1: about to slip), "
+            f"mu {float(pin.Friction):.3g}, with {fn:.4g} N normal and {ft:.4g} N tangential in one "
+            "equilibrium of the assembly held by its pins (forces are statically indeterminate: "
+            "the synthesis' Force may differ)")
+
+
 def _html(text: str) -> str:
     from html import escape
 
@@ -667,6 +680,7 @@ class SynthesisTaskPanel:
         # the face moves into the part's cell (and its tooltip).
         self.table.setColumnHidden(4, not frictional)
         self.table.setColumnHidden(2, frictional)
+        self.table.setColumnHidden(0, frictional)  # the pin's colour moves to its part's cell
         self.table.horizontalHeaderItem(3).setText("N" if frictional else "Force (N)")
         painted = viewproviders.paint_pins(grp, self.pin_colouring_mode())
         self.table.blockSignals(True)
@@ -679,10 +693,9 @@ class SynthesisTaskPanel:
             for col, text in enumerate(cells):
                 item = QtGui.QTableWidgetItem(text)
                 item.setData(QtCore.Qt.UserRole, pin.Name)
-                item.setToolTip(f"{part}.{pin.Face}" if col == 1 else
-                                "Friction utilisation |f_t| / (mu f_n): 1 is about to slip"
-                                if col == 4 else "")
-                if col == 0:
+                item.setToolTip(f"{pin.Name}: {part}.{pin.Face}" if col == 1 else
+                                _use_tip(pin) if col == 4 else "")
+                if col == 0 or (col == 1 and frictional):
                     item.setIcon(_swatch(painted.get(pin.Name, colors.LOCATOR_GREY)))
                 if col in (3, 4):
                     item.setTextAlignment(_int(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter))
@@ -710,9 +723,10 @@ class SynthesisTaskPanel:
             return
         painted = viewproviders.paint_pins(grp, self.pin_colouring_mode())
         for row in range(self.table.rowCount()):
-            item = self.table.item(row, 0)
-            if item is not None:
-                item.setIcon(_swatch(painted.get(item.data(QtCore.Qt.UserRole), colors.LOCATOR_GREY)))
+            for col in (0, 1) if self._frictional else (0,):
+                item = self.table.item(row, col)
+                if item is not None:
+                    item.setIcon(_swatch(painted.get(item.data(QtCore.Qt.UserRole), colors.LOCATOR_GREY)))
 
     def _select_pins(self):
         doc = self.doc

@@ -117,6 +117,18 @@ def face_of(doc, entry: str):
     return obj, key, face, shape
 
 
+def off_face(face, point) -> float:
+    """Distance (mm) of ``point`` from the face."""
+    import Part
+
+    return float(face.distToShape(Part.Vertex(App.Vector(point)))[0])
+
+
+def on_face_tolerance(face) -> float:
+    """How far (mm) a picked point may lie from its face (tessellation of the view)."""
+    return max(1e-3 * _size(face), 1e-6)
+
+
 def inward_normal(face, point) -> App.Vector:
     """The face's normal at ``point``, pointing into the solid (against the outward normal)."""
     try:
@@ -161,6 +173,11 @@ def add_load(doc, face: str, magnitude: float, direction: Sequence[float] | None
     if not (math.isfinite(magnitude) and magnitude > 0):
         raise InputError(f"load on {face}: the magnitude must be a positive number of N, got {magnitude:g}")
     at = shape.CenterOfMass if point is None else App.Vector(*[float(c) for c in point])
+    if point is not None:
+        off = off_face(shape, at)
+        if off > on_face_tolerance(shape):
+            raise InputError(f"load on {face}: the point ({at.x:.4g}, {at.y:.4g}, {at.z:.4g}) is "
+                             f"{off:.3g} mm off the face")
     if direction is None:
         d = inward_normal(shape, at)
     else:

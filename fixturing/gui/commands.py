@@ -222,6 +222,15 @@ class AddLoadCommand(_Command):
                         "Select the one face the load acts on in the 3-D view first.", warning=True)
             return
         face, point = picks[0]
+        from ..cad import loadobjects
+
+        try:
+            shape = loadobjects.face_of(doc, face)[3]
+        except Exception as exc:  # noqa: BLE001 - shown in words
+            runner.show_error(exc, action="add the load", doc=doc)
+            return
+        if point is not None and loadobjects.off_face(shape, point) > loadobjects.on_face_tolerance(shape):
+            point = None  # a selection made without a pick (tree, macro): the face's centre
         dialog = dialogs.LoadDialog(face)
         if not runner.exec_dialog(dialog):
             return

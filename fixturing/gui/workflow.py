@@ -13,6 +13,8 @@
 
 from __future__ import annotations
 
+import threading
+
 from .. import actions, api
 from ..core.progress import StageTracker
 from . import runner, viewproviders
@@ -49,10 +51,13 @@ def _solve(doc, kind: str, options: dict, function, label: str, noun: str, verb:
     """Run ``function`` in the background; record its result in one transaction."""
     clean = actions.clean_options(options)
     tracker = StageTracker()  # the same stage words as the command line's --progress
+    cancelled = threading.Event()
     try:
-        run = runner.run_in_background(lambda: _solved(function(doc, progress=tracker, **clean)),
+        run = runner.run_in_background(lambda: _solved(function(doc, progress=tracker, **clean),
+                                                       cancelled),
                                        label=label, stage=tracker.text)
     except runner.Cancelled:
+        cancelled.set()  # the worker skips the extras once its solve returns
         runner.status(f"{noun} cancelled; the document was not changed")
         return None
     except Exception as exc:  # noqa: BLE001 - shown in words
@@ -61,11 +66,18 @@ def _solve(doc, kind: str, options: dict, function, label: str, noun: str, verb:
     return _record(doc, kind, options, run, "record the fixture" if kind == "fixture" else "record the analysis")
 
 
-def _solved(run):
-    """The run, with its friction utilisation and quality computed here (the worker thread)."""
+def _solved(run, cancelled=None):
+    """The run, with its friction utilisation and quality computed here (the worker thread).
+
+    Nothing more is computed for a run whose dialog was cancelled.
+    """
     from ..cad.results import utilisation_of
 
+    if cancelled is not None and cancelled.is_set():
+        return run
     utilisation_of(run)
+    if cancelled is not None and cancelled.is_set():
+        return run
     try:
         api.add_quality(run)
     except Exception:  # noqa: BLE001 - the metrics are extra: the fixture stands without them

@@ -88,3 +88,21 @@ def test_document_loads_drive_mode_loads_and_the_quality(load_doc, tmp_path):
 def test_a_load_on_a_part_left_out_is_a_one_line_error(load_doc):
     r = cli("fixture", load_doc, "--mode", "loads", "--exclude", "Box")
     assert r.returncode == 2 and "side push" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_point_off_the_face_is_refused(no_new_documents):
+    import fixturing.actions as fa
+    from fixturing.core.errors import InputError
+
+    doc = FreeCAD.newDocument("LoadOff")
+    try:
+        add_box(doc, "Box", (100, 80, 60), (-50, -40, 0))
+        doc.recompute()
+        n = len(doc.Objects)
+        with pytest.raises(InputError, match="off the face"):
+            fa.add_load(doc, "Box.Face6", 1.0, point=[0, 0, 0])  # the top face is at z = 60
+        assert len(doc.Objects) == n
+        ob = fa.add_load(doc, "Box.Face6", 1.0, point=[10, 5, 60])
+        assert (ob.Point.x, ob.Point.y, ob.Point.z) == pytest.approx((10.0, 5.0, 60.0))
+    finally:
+        FreeCAD.closeDocument(doc.Name)

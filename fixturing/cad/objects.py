@@ -240,8 +240,8 @@ def add_friction_properties(obj) -> None:
         add("App::PropertyFloat", "Friction", "Fixel", "Coefficient of friction at the tip")
     if "NormalForce" not in obj.PropertiesList:
         add("App::PropertyForce", "NormalForce", "Fixel",
-            "Normal force in the equilibrium the utilisation is taken from (the assembly held by "
-            "its fixels; forces are statically indeterminate, so it may differ from Force)")
+            "Normal force of the equilibrium the utilisation is taken from (the synthesis' "
+            "gravity case: Force)")
     if "TangentialForce" not in obj.PropertiesList:
         add("App::PropertyForce", "TangentialForce", "Fixel", "Tangential force in that equilibrium")
     if "Utilisation" not in obj.PropertiesList:

@@ -99,7 +99,14 @@ def write_results(doc, run, *, label: str = "Fixture") -> object:
             set_value(ob, "Force", float(f.force))
             set_value(ob, "PinLength", pin_len)
             set_value(ob, "PinRadius", pin_r)
-            if use is not None and k - 1 < len(use.fixels):
+            if getattr(f, "utilisation", None) is not None:
+                # The synthesis' own gravity-case forces (consistent with Force).
+                add_friction_properties(ob)
+                ob.Friction = float(res.assembly.friction.fixel_mu)
+                set_value(ob, "NormalForce", float(f.force))
+                set_value(ob, "TangentialForce", float(f.tangential or 0.0))
+                ob.Utilisation = _finite(f.utilisation)
+            elif use is not None and k - 1 < len(use.fixels):
                 u = use.fixels[k - 1]
                 add_friction_properties(ob)
                 ob.Friction = u.mu

@@ -172,9 +172,8 @@ def _use_tip(pin) -> str:
         return ""
     fn, ft = value_in(pin, "NormalForce", "N"), value_in(pin, "TangentialForce", "N")
     return (f"Friction utilisation |f_t| / (mu f_n) = {float(pin.Utilisation):.3g} (1: about to slip), "
-            f"mu {float(pin.Friction):.3g}, with {fn:.4g} N normal and {ft:.4g} N tangential in one "
-            "equilibrium of the assembly held by its pins (forces are statically indeterminate: "
-            "the synthesis' Force may differ)")
+            f"mu {float(pin.Friction):.3g}, with {fn:.4g} N normal and {ft:.4g} N tangential in the "
+            "gravity case")
 
 
 def _html(text: str) -> str:

@@ -72,10 +72,10 @@ def show(doc, pins, length: float, radius: float, color=PREVIEW_COLOR) -> int:
 
 
 def clear(doc) -> None:
-    """Remove the document's preview (if any)."""
+    """Remove the preview of a document (or a document name), if any."""
     if doc is None:
         return
-    entry = _shown.pop(getattr(doc, "Name", doc), None)
+    entry = _shown.pop(doc if isinstance(doc, str) else getattr(doc, "Name", ""), None)
     if entry is None:
         return
     view, root = entry

@@ -45,6 +45,9 @@ def current():
             Gui.Selection.removeObserver(_current.observer)
         except Exception:  # noqa: BLE001 - already removed
             pass
+        from . import preview
+
+        preview.clear(_current.doc_name)
         _current = None
     return _current
 

@@ -377,7 +377,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
                  loads: Sequence = (), quality: bool = False,
                  friction: float | None = None, fixel_friction: float | None = None,
                  cone_edges: int | None = None, part_options: PartOptions | None = None,
-                 elements: Sequence[str] | None = None, grid_spacing: float | None = None) -> Run:
+                 elements: Sequence[str] | None = None, grid_spacing: float | None = None,
+                 plane_form: str | None = None) -> Run:
     """Analyse, and when the assembly does not stand, synthesise a fixture.
 
     Parameters
@@ -415,6 +416,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     elements : sequence of str, optional
         Fixture element kinds: ``point``, ``line``, ``plane`` (default
         point fixels only; :mod:`fixturing.core.elements`).
+    plane_form : str, optional
+        Plane elements as support ``plate`` (default) or three coplanar ``pins``.
     grid_spacing : float, optional
         mm between the candidate fixel points of a region when the fixels
         have friction (default, or 0: a quarter of the region's extent).
@@ -448,6 +451,7 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
         time_limit=prefs["time_limit"] if time_limit is None else time_limit,
         margin=float(margin or 0.0), loads=tuple(loads),
         elements=tuple(elements) if elements else ("point",), grid_spacing=float(grid_spacing),
+        plane_form=plane_form or "plate",
     )
     tip = validate.number("tip_radius", prefs["tip_radius"] if tip_radius is None else tip_radius,
                           unit="mm", minimum=0.0)
@@ -489,6 +493,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
         opts["grid_spacing_mm"] = float(grid_spacing)
     if tuple(settings.elements) != ("point",):
         opts["elements"] = list(settings.elements)
+        if "plane" in settings.elements:
+            opts["plane_form"] = settings.plane_form
     if loads:
         opts["loads"] = [{"part": ld.part, "force_N": list(ld.force), "moment_Nmm": list(ld.moment),
                           "at_mm": None if ld.at is None else list(ld.at), "name": ld.label}

@@ -122,6 +122,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also synthesise in the other modes and compare their quality in the report")
     f.add_argument("--elements", nargs="+", default=None, metavar="KIND",
                    help="fixture elements synthesis may use: point line plane (default point)")
+    f.add_argument("--plane-form", choices=["plate", "pins"], default=None,
+                   help="plane elements as support plates (default) or three coplanar pins")
     f.add_argument("--tip-radius", type=float, default=None, metavar="MM", help="fixel tip radius")
     f.add_argument("--clearance", type=float, default=None, metavar="MM",
                    help="free approach length along the face normal")
@@ -372,7 +374,7 @@ def _fixture(api, args) -> int:
         "forbid": args.forbid, "approach": args.approach, "mode": args.mode,
         "fewest": args.fewest, "tip_radius": args.tip_radius, "clearance": args.clearance,
         "disturbance": args.disturbance, "time_limit": args.time_limit, "quality": True,
-        "elements": args.elements, "grid_spacing": args.grid_spacing,
+        "elements": args.elements, "grid_spacing": args.grid_spacing, "plane_form": args.plane_form,
     })
     if args.margin is not None:
         opts["margin"] = args.margin

@@ -103,6 +103,14 @@ def test_cli_writes_elements_to_json_csv_and_html(doc, tmp_path):
     assert {r["kind"] for r in rows} >= {"line (v-block)"}
     html = (out / "r.html").read_text()
     assert 'id="elements"' in html and "v-block" in html
+    pins = subprocess.run([sys.executable, "-m", "fixturing", "fixture", str(src), "--mode", "robust",
+                           "--elements", "plane", "--plane-form", "pins", "--forbid", "Table", "--exclude", "Roller",
+                           "--json", str(out / "p.json")], cwd=ROOT, capture_output=True, text=True,
+                          timeout=600)
+    assert pins.returncode == 0, pins.stdout + pins.stderr
+    pj = json.loads((out / "p.json").read_text())
+    assert pj["settings"]["plane_form"] == "pins"
+    assert pj["elements"] and all(e["form"] == "pins" and len(e["points_mm"]) == 3 for e in pj["elements"])
     bad = subprocess.run([sys.executable, "-m", "fixturing", "fixture", str(src), "--elements", "wedge"],
                          cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert bad.returncode == 2 and "wedge" in bad.stdout + bad.stderr

@@ -156,6 +156,8 @@ def _layouts_parser(sub) -> None:
     g.add_argument("--tolerance", type=float, default=None, metavar="MM")
     g.add_argument("--solver", choices=["highspy", "scipy"], default=None)
     g.add_argument("--json", type=Path, default=None, metavar="OUT.json")
+    g.add_argument("--report", type=Path, default=None, metavar="OUT.html",
+                   help="the ranked layouts as an HTML table")
     g.add_argument("--debug", action="store_true")
 
 
@@ -175,6 +177,13 @@ def _layouts(args) -> int:
         print(f"  {k}. {', '.join(r.names)}: {state}")
     if args.json:
         write_json(layouts_dict(lr), args.json)
+    if args.report:
+        from .report.quality_html import layouts_page
+
+        args.report.parent.mkdir(parents=True, exist_ok=True)
+        tmp = args.report.with_name(f".{args.report.name}.part")
+        tmp.write_text(layouts_page(layouts_dict(lr)), encoding="utf-8")
+        tmp.replace(args.report)
     return EXIT_OK
 
 

@@ -40,3 +40,36 @@ def quality_section(rows: list[list[str]], note: str = "") -> str:
     extra = f'<p class="note">{escape(note)}</p>' if note else ""
     return (f'<h2>Quality</h2>{extra}<table id="quality"><thead><tr>{head}</tr></thead>'
             f"<tbody>{body}</tbody></table>")
+
+
+LAYOUT_HEADER = ("rank", "contact pairs", "closure when placed", "epsilon L1", "fixel points mm")
+
+
+def layouts_page(data: dict) -> str:
+    """A standalone HTML page of a ``layouts`` run (:func:`fixturing.layouts_run.layouts_dict`).
+
+    The ranked layouts side by side: their contact pairs, whether the placed
+    layout is in closure, its epsilon and where its points are; above the
+    table, the search's counts.
+    """
+    rows = []
+    for k, lay in enumerate(data.get("layouts", []), 1):
+        pts = "; ".join("(" + ", ".join(f"{c:.4g}" for c in p) + ")"
+                        for pair in lay.get("points_mm", []) for p in pair)
+        rows.append([str(k), ", ".join(lay.get("pairs", [])), _f(bool(lay.get("closure"))),
+                     _f(lay.get("epsilon_l1")), pts])
+    head = "".join(f"<th>{escape(h)}</th>" for h in LAYOUT_HEADER)
+    body = "".join("<tr>" + "".join(f"<td>{escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+    part = escape(str(data.get("part", "")))
+    counts = (f"{len(data.get('contact_pairs', []))} contact pairs, {data.get('candidates', 0)} "
+              f"candidate layouts, {data.get('nodes_checked', 0)} of {data.get('tree_nodes', 0)} nodes "
+              f"checked ({_f(data.get('search_seconds'), '.3g')} s); epsilon with moments divided by "
+              f"{_f(data.get('characteristic_length_mm'))} mm")
+    return ("<!DOCTYPE html><html><head><meta charset=\"utf-8\">"
+            f"<title>Fixture layouts of {part}</title>"
+            "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+            "td,th{border:1px solid #bbb;padding:3px 8px;text-align:left}"
+            ".note{color:#555}</style></head><body>"
+            f"<h1>Fixture layouts of {part}</h1><p class=\"note\">{escape(counts)}</p>"
+            f'<table id="layouts"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+            "</body></html>")

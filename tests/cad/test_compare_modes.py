@@ -34,3 +34,25 @@ def test_quality_table_lists_the_fixture_and_the_other_modes(tmp_path):
     assert immob[3] == "Box"  # the part in closure
     own = json.loads(out.read_text())
     assert int(re.findall(r"<td>(.*?)</td>", rows[0])[1]) == len(own["fixels"])
+
+
+def test_layouts_report_lists_the_ranked_layouts(tmp_path):
+    """``layouts --report``: one row per ranked layout, as in the JSON; a box on a floor
+    has one layout of five points (its open faces) with a positive epsilon."""
+    def build(doc):
+        add_box(doc, "Floor", (400, 400, 10), (-200, -200, -10), fixed=True)
+        add_box(doc, "Box", (100, 80, 60), (-50, -40, 0))
+
+    doc = save(tmp_path / "box.FCStd", build)
+    report, out = tmp_path / "lay.html", tmp_path / "lay.json"
+    r = cli("layouts", doc, "--part", "Box", "--report", report, "--json", out)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    html = report.read_text(encoding="utf-8")
+    table = html[html.index('<table id="layouts">'):]
+    rows = re.findall(r"<tr>(.*?)</tr>", table[:table.index("</table>")])[1:]
+    assert len(rows) == len(data["layouts"]) >= 1
+    cells = re.findall(r"<td>(.*?)</td>", rows[0])
+    assert cells[2] == "yes" and float(cells[3]) == float(f"{data['layouts'][0]['epsilon_l1']:.4g}") > 0
+    assert cells[4].count("(") == 5
+    assert f"{data['nodes_checked']} of {data['tree_nodes']} nodes checked" in html

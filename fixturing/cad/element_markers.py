@@ -24,7 +24,7 @@ import numpy as np
 import FreeCAD as App
 import Part
 
-from .objects import pin_shape
+from .objects import pin_shape, set_value
 
 
 def _v(p) -> App.Vector:
@@ -114,18 +114,18 @@ def add_element_markers(doc, run, pin_length: float, pin_radius: float) -> list:
             ("Face", "App::PropertyString", "Face of the part it touches"),
             ("Kind", "App::PropertyString", "line or plane element"),
             ("Form", "App::PropertyString", "bar, v-block, plate or pins"),
-            ("Force", "App::PropertyFloat", "Total force (N) in the gravity load case"),
+            ("Force", "App::PropertyForce", "Total force in the gravity load case"),
             ("Points", "App::PropertyVectorList", "Contact points (mm)"),
             ("Normals", "App::PropertyVectorList", "Force directions into the part"),
-            ("PinLength", "App::PropertyFloat", "Fixel pin length (mm) the marker is drawn from"),
+            ("PinLength", "App::PropertyLength", "Fixel pin length the marker is drawn from"),
         ):
             ob.addProperty(kind, prop, "Element", doc_text)
-        ob.PinLength = float(pin_length)
+        set_value(ob, "PinLength", pin_length)
         ob.PartName = part.name
         ob.Face = e.face
         ob.Kind = e.kind
         ob.Form = e.form
-        ob.Force = float(e.force)
+        set_value(ob, "Force", e.force)
         ob.Points = [_v(p) for p in e.points]
         ob.Normals = [_v(n) for n in e.normals]
         ob.Label = f"Element{k:03d} {e.kind} ({e.form}) {part.label}.{e.face}"

@@ -57,7 +57,10 @@ def test_elements_become_markers_in_the_model(doc):
     assert len(markers) == len(syn.elements)
     for ob, e in zip(markers, syn.elements):
         assert ob.Shape.isValid() and ob.Shape.Volume > 0
-        assert ob.Kind == e.kind and ob.Form == e.form and ob.Force == pytest.approx(e.force)
+        assert ob.Kind == e.kind and ob.Form == e.form
+        # Force and length carry their units (a force property's base unit is the mN).
+        assert float(ob.Force.getValueAs("N")) == pytest.approx(e.force)
+        assert ob.getTypeIdOfProperty("PinLength") == "App::PropertyLength"
         part_obj = doc.getObject(run.analysis.assembly.parts[e.part].object_name)
         # The marker touches the part at its contact points and lies outside it.
         for p in e.points:

@@ -12,37 +12,17 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
-from fixturing.core.errors import InputError  # noqa: E402
+_TESTS = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if _TESTS not in sys.path:
+    sys.path.insert(0, _TESTS)
 
-try:
-    from fixturing.cad import import_freecad  # noqa: E402
-
-    import_freecad()
-    HAVE_FREECAD = True
-except InputError:
-    HAVE_FREECAD = False
-
-class _SkippedFile(pytest.File):
-    """A test file that needs FreeCAD, shown as one skipped test."""
-
-    def collect(self):
-        yield _SkippedItem.from_parent(self, name="needs_freecad")
-
-
-class _SkippedItem(pytest.Item):
-    def runtest(self):
-        pytest.skip(f"FreeCAD is not importable: {self.parent.path.name} needs it (set FREECAD_LIB)")
-
-    def reportinfo(self):
-        return self.path, 0, f"{self.parent.path.name} (needs FreeCAD)"
+from clikit import HAVE_FREECAD, collect_or_skip  # noqa: E402,F401
 
 
 def pytest_pycollect_makemodule(module_path, parent):
     """Without FreeCAD the test files cannot even be imported: each one is
     collected as a single skipped test instead, so that the run says so."""
-    if not HAVE_FREECAD:
-        return _SkippedFile.from_parent(parent, path=module_path)
-    return None
+    return collect_or_skip(module_path, parent)
 
 
 @pytest.fixture

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import csv
-import hashlib
 import importlib.util
 import json
 import math
 import subprocess
 import sys
 import textwrap
-import uuid
 from pathlib import Path
 
 import numpy as np
@@ -22,44 +20,11 @@ FreeCAD = import_freecad()
 
 from FreeCAD import Placement, Rotation, Vector  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
+from clikit import ROOT, TIMEOUT, add_box, cli, sha256  # noqa: E402,F401
+from clikit import save_doc as save  # noqa: E402
+
 G = 9.80665
 STEEL = 7850.0
-TIMEOUT = 600
-
-
-# --------------------------------------------------------------------------- helpers
-
-
-def cli(*args):
-    """Run ``python -m fixturing ARGS`` from the repository root."""
-    return subprocess.run([sys.executable, "-m", "fixturing", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=TIMEOUT)
-
-
-def sha256(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def add_box(doc, name, size, pos, fixed=False):
-    obj = doc.addObject("Part::Box", name)
-    obj.Length, obj.Width, obj.Height = size
-    obj.Placement = Placement(Vector(*pos), Rotation())
-    if fixed:
-        obj.addProperty("App::PropertyBool", "Fixed", "Fixturing", "Part does not move")
-        obj.Fixed = True
-    return obj
-
-
-def save(path: Path, build) -> Path:
-    doc = FreeCAD.newDocument("C" + uuid.uuid4().hex[:10])
-    try:
-        build(doc)
-        doc.recompute()
-        doc.saveAs(str(path))
-    finally:
-        FreeCAD.closeDocument(doc.Name)
-    return path
 
 
 def _pocket(doc):

@@ -8,7 +8,6 @@ byte-identical afterwards.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import os
 import subprocess
 import sys
@@ -18,87 +17,16 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+_TESTS = Path(__file__).resolve().parents[1]
+if str(_TESTS) not in sys.path:
+    sys.path.insert(0, str(_TESTS))
 
-from fixturing.core.errors import InputError  # noqa: E402
-
-try:
-    from fixturing.cad import import_freecad  # noqa: E402
-
-    import_freecad()
-    HAVE_FREECAD = True
-except InputError:
-    HAVE_FREECAD = False
-
-
-TIMEOUT = 600
-
-
-def cli(*args, env=None, **kw):
-    """Run ``python -m fixturing ARGS`` from the repository root."""
-    full = dict(os.environ)
-    full.update(env or {})
-    return subprocess.run([sys.executable, "-m", "fixturing", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=TIMEOUT, env=full, **kw)
-
-
-def sha256(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def digests(*paths) -> dict:
-    """sha256 of every file given (folders: every file below them)."""
-    out = {}
-    for p in paths:
-        p = Path(p)
-        files = sorted(q for q in p.rglob("*") if q.is_file()) if p.is_dir() else [p]
-        for q in files:
-            out[str(q)] = sha256(q)
-    return out
-
-
-def assert_one_line_failure(proc, code=2, *words):
-    """Exit ``code``, exactly one line on stderr containing ``words``, no traceback."""
-    assert proc.returncode == code, (proc.returncode, proc.stderr, proc.stdout[-2000:])
-    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout, proc.stderr
-    lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1, proc.stderr
-    for word in words:
-        assert word in lines[0], lines[0]
-    assert "sErrMsg" not in lines[0] and "unexpected" not in lines[0], lines[0]
-    return lines[0]
+from clikit import (HAVE_FREECAD, ROOT, TIMEOUT, add_box, assert_one_line_failure, cli,  # noqa: E402,F401
+                    digests, save_doc, sha256)
 
 
 def no_staging_left(folder) -> bool:
     return not [p for p in Path(folder).iterdir() if ".fixturing-" in p.name]
-
-
-def add_box(doc, name, size, pos, fixed=False):
-    import FreeCAD
-
-    obj = doc.addObject("Part::Box", name)
-    obj.Length, obj.Width, obj.Height = size
-    obj.Placement = FreeCAD.Placement(FreeCAD.Vector(*pos), FreeCAD.Rotation())
-    if fixed:
-        obj.addProperty("App::PropertyBool", "Fixed", "Fixturing", "Part does not move")
-        obj.Fixed = True
-    return obj
-
-
-def save_doc(path: Path, build) -> Path:
-    import FreeCAD
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    doc = FreeCAD.newDocument("F" + uuid.uuid4().hex[:10])
-    try:
-        build(doc)
-        doc.recompute()
-        doc.saveAs(str(path))
-    finally:
-        FreeCAD.closeDocument(doc.Name)
-    return path
 
 
 def block_on_floor(doc):

@@ -245,7 +245,9 @@ def _apply_part_options(assembly, records, opts: PartOptions, fixed=()):
     from .core.names import bond_pairs, find_all
 
     for k in find_all(assembly, [str(n) for n in fixed or ()], option="--fixed"):
-        assembly.parts[k].fixed = True
+        part = assembly.parts[k]
+        part.fixed_by = (part.fixed_by if part.fixed else "") or "--fixed"
+        part.fixed = True
     if opts.exclude:
         drop = set(find_all(assembly, opts.exclude, option="--exclude", many=True))
         if len(drop) == len(assembly.parts):
@@ -258,6 +260,7 @@ def _apply_part_options(assembly, records, opts: PartOptions, fixed=()):
         if not (part.mass > 0):
             raise InputError(f"--movable {part.label}: its mass is unknown (give it a Mass or Density)")
         part.fixed = False
+        part.fixed_by = ""
     pairs: list[tuple[int, int]] = []
     for group in opts.bond or ():
         pairs.extend(bond_pairs(assembly, group))

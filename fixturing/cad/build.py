@@ -93,7 +93,8 @@ def build_assembly(records: list[SolidRecord], marks: Marks, gravity: Sequence[f
     d = default_deflection([r.solid for r in records], deflection)
     parts: list[CorePart] = []
     mus = marks.friction if marks.friction else [None] * len(records)
-    for r, f, m, mu in zip(records, marks.fixed, marks.masses, mus):
+    why = marks.fixed_by if len(marks.fixed_by) == len(records) else [""] * len(records)
+    for r, f, m, mu, by in zip(records, marks.fixed, marks.masses, mus, why):
         part = solid_to_part(
             r.solid,
             name=r.name,
@@ -107,6 +108,7 @@ def build_assembly(records: list[SolidRecord], marks: Marks, gravity: Sequence[f
         )
         if mu is not None:
             part.friction = coefficient(mu, f"Friction of {part.display}")
+        part.fixed_by = by if f else ""
         parts.append(part)
     return Assembly(parts=parts, gravity=np.asarray(gravity, dtype=float))
 

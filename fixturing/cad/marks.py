@@ -58,11 +58,15 @@ class Marks:
         Mass in kg (0 for a fixed part whose mass cannot be read).
     friction : list of float or None
         The ``Friction`` coefficient of the part, None where none is set.
+    fixed_by : list of str
+        Why each part is fixed, in words ("" for a movable part; see
+        :func:`fixed_reasons`); empty when not known.
     """
 
     fixed: list[bool] = field(default_factory=list)
     masses: list[float] = field(default_factory=list)
     friction: list[float | None] = field(default_factory=list)
+    fixed_by: list[str] = field(default_factory=list)
 
 
 # --------------------------------------------------------------------------- values
@@ -274,16 +278,35 @@ def grounded(doc: Any) -> set[tuple[str, str]]:
         of every object held to one by a Fixed joint or a rigid
         sub-assembly (:func:`fixturing.cad.assembly.welded_to_ground`).
     """
-    result: set[tuple[str, str]] = set()
+    return set(grounded_by(doc))
+
+
+def grounded_by(doc: Any) -> dict[tuple[str, str], str]:
+    """What grounds each grounded object, in words (see :func:`grounded`).
+
+    Parameters
+    ----------
+    doc : App.Document or None
+
+    Returns
+    -------
+    dict
+        ``(document name, object name)`` to ``"grounded joint NAME"`` or
+        ``"a Fixed joint or rigid sub-assembly to a grounded part"``.
+    """
+    direct: dict[tuple[str, str], str] = {}
     if doc is None:
-        return result
+        return direct
     for obj in doc.Objects:
         if GROUNDED_PROPERTY not in property_names(obj):
             continue
         target = getattr(obj, GROUNDED_PROPERTY, None)
         for t in link_values(target):
-            result.add(_key(t))
-    return welded_to_ground(doc, result) if result else result
+            direct.setdefault(_key(t), f"grounded joint {display_name(obj)}")
+    if not direct:
+        return direct
+    welded = welded_to_ground(doc, set(direct))
+    return {k: direct.get(k, "a Fixed joint or rigid sub-assembly to a grounded part") for k in welded}
 
 
 def _name_keys(records: list[SolidRecord]) -> tuple[list[set[str]], list[set[str]]]:
@@ -325,16 +348,56 @@ def fixed_flags(records: list[SolidRecord], doc: Any | None = None,
     InputError
         For a name that selects no record, listing the names available.
     """
-    ground = grounded(doc)
-    flags = []
-    for r in records:
-        objs = [o for o, _ in owners(r)]
-        is_fixed = any(flag(o, p) for o in objs for p in FIXED_PROPERTIES)
-        is_fixed = is_fixed or any(_key(o) in ground for o in objs)
-        flags.append(is_fixed)
+    return [bool(r) for r in fixed_reasons(records, doc, fixed_names)]
+
+
+#: What a true ``FIXED_PROPERTIES`` entry is called in messages.
+_PROPERTY_WORDS = {"Fixed": "Fixed property", "fixedPosition": "A2plus fixedPosition"}
+
+
+def _own_reason(rec: SolidRecord, objs: list, ground: dict) -> str:
+    """Why the document fixes one record, or "" (its own object first, then above it)."""
+    for o in objs:
+        for p in FIXED_PROPERTIES:
+            if flag(o, p):
+                whose = "" if o is rec.obj else f" of {display_name(o)}"
+                return f"{_PROPERTY_WORDS.get(p, p)}{whose}"
+    for o in objs:
+        why = ground.get(_key(o))
+        if why:
+            return why if o is rec.obj else f"{why} (on {display_name(o)})"
+    return ""
+
+
+def fixed_reasons(records: list[SolidRecord], doc: Any | None = None,
+                  fixed_names: Sequence[str] = ()) -> list[str]:
+    """Why every record is fixed, in words; "" for a part that may move.
+
+    Parameters
+    ----------
+    records : list of SolidRecord
+    doc : App.Document, optional
+        The document, for its grounded joints (None for shape files).
+    fixed_names : sequence of str
+        Extra fixed parts (see :func:`fixed_flags`).
+
+    Returns
+    -------
+    list of str
+        ``"Fixed property"``, ``"Fixed property of Assembly"``,
+        ``"A2plus fixedPosition"``, ``"grounded joint GroundedJoint"``, ...
+        and ``"--fixed"`` for the names given.
+
+    Raises
+    ------
+    InputError
+        For a name that selects no record, listing the names available.
+    """
+    ground = grounded_by(doc)
+    reasons = [_own_reason(r, [o for o, _ in owners(r)], ground) for r in records]
     wanted = [str(n) for n in (fixed_names or ())]
     if not wanted:
-        return flags
+        return reasons
     tree_keys, shown_keys = _name_keys(records)
     unknown = []
     for n in wanted:
@@ -344,13 +407,13 @@ def fixed_flags(records: list[SolidRecord], doc: Any | None = None,
         if not hits:
             unknown.append(n)
         for i in hits:
-            flags[i] = True
+            reasons[i] = reasons[i] or "--fixed"
     if unknown:
         available = ", ".join(sorted({r.name for r in records} | {r.label for r in records}))
         raise InputError(
             f"unknown part name(s) for fixed: {', '.join(unknown)}; available: {available}"
         )
-    return flags
+    return reasons
 
 
 # --------------------------------------------------------------------------- mass
@@ -483,8 +546,10 @@ def read_marks(records: list[SolidRecord], doc: Any | None, fixed_names: Sequenc
         For a bad density, an unknown fixed name or an invalid mark.
     """
     rho = check_density(density)
-    fixed = fixed_flags(records, doc, fixed_names)
-    return Marks(fixed=fixed, masses=masses(records, fixed, rho), friction=frictions(records))
+    why = fixed_reasons(records, doc, fixed_names)
+    fixed = [bool(w) for w in why]
+    return Marks(fixed=fixed, masses=masses(records, fixed, rho), friction=frictions(records),
+                 fixed_by=why)
 
 
 __all__ = [
@@ -495,9 +560,11 @@ __all__ = [
     "Marks",
     "check_density",
     "fixed_flags",
+    "fixed_reasons",
     "flag",
     "frictions",
     "grounded",
+    "grounded_by",
     "masses",
     "number",
     "owners",

@@ -38,7 +38,7 @@ from .marks import (  # noqa: E402
     DEFAULT_DENSITY,
     Marks,
     check_density,
-    fixed_flags,
+    fixed_reasons,
     frictions,
     masses,
     read_marks,
@@ -250,9 +250,10 @@ def _finish_shapes(records: list[SolidRecord], sources: list[SolidRecord],
     """
     for k, rec in enumerate(records):
         check_solid(rec, full=k < MAX_FULL_CHECKS)
-    fixed = fixed_flags(records, None, options.fixed_names)
+    why = fixed_reasons(records, None, options.fixed_names)
+    fixed = [bool(w) for w in why]
     marks = Marks(fixed=fixed, masses=masses(sources, fixed, check_density(options.density)),
-                  friction=frictions(sources))
+                  friction=frictions(sources), fixed_by=why)
     assembly = build_assembly(records, marks, options.gravity, options.deflection)
     return Reading(assembly=assembly, records=records, document=None, marks=marks)
 

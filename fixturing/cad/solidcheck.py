@@ -2,9 +2,10 @@
 
 A failed recompute leaves an object with its previous (stale) shape; an
 open shell or a self-intersecting solid has a wrong volume, so a wrong mass
-and centre of mass; a solid with inverted faces has a negative volume.
-Each is an error naming the object, with FreeCAD's "Check geometry" (Part
-workbench) suggested.
+and centre of mass; a solid with inverted faces (wholly reversed, inside
+out) has a negative volume, so its outward sides are guesses.  Each is an
+error naming the object, with FreeCAD's "Check geometry" (Part workbench)
+suggested.
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ def check_states(records: Iterable[SolidRecord]) -> None:
 
 
 def check_solid(rec: SolidRecord, full: bool = True) -> None:
-    """Refuse a solid that is not closed, not valid or of about zero volume.
+    """Refuse a solid that is not closed, not valid, inside out or of about zero volume.
 
     Parameters
     ----------
@@ -87,9 +88,14 @@ def check_solid(rec: SolidRecord, full: bool = True) -> None:
     if not valid:
         raise InputError(f"{_who(rec)}: its solid is not valid geometry (self-intersecting or "
                          f"damaged faces); {_HINT}")
-    volume = abs(float(signed_volume(rec)))  # a wholly reversed solid is read turned outward
+    signed = float(signed_volume(rec))
+    volume = abs(signed)
     box = solid.BoundBox
     box_volume = max(box.XLength, 0.0) * max(box.YLength, 0.0) * max(box.ZLength, 0.0)
+    if signed < 0 and volume > _MIN_FILL * box_volume:
+        raise InputError(f"{_who(rec)}: its solid is inside out (volume {signed:.4g} mm^3 is "
+                         f"negative: every face points into the material); {_HINT}, then "
+                         f"rebuild it or reverse its shape")
     if not volume > _MIN_FILL * box_volume or not volume > 0:
         raise InputError(f"{_who(rec)}: its volume {volume:.3g} mm^3 is about zero for its size "
                          f"(self-intersecting or inside-out faces?); {_HINT}")

@@ -200,6 +200,9 @@ class Part:
         The part's own coefficient of friction (its ``Friction`` property);
         ``None`` uses the analysis default.  A contact between two parts
         takes the smaller of their coefficients.
+    fixed_by : str
+        Why the part is fixed, in words, for messages ("Fixed property",
+        "grounded joint GroundedJoint", "--fixed"); "" when not known.
     """
 
     name: str
@@ -217,6 +220,7 @@ class Part:
     object_name: str = ""
     subpath: str = ""
     friction: float | None = None
+    fixed_by: str = ""
 
     def __post_init__(self) -> None:
         if self.friction is not None:

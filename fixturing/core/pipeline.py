@@ -30,7 +30,7 @@ from .stability import NEUTRAL, STABLE, UNSTABLE, StabilityResult, analyze, solv
 from .synthesis import SynthesisResult, SynthesisSettings, synthesize
 from .progress import notify
 from .tolerance import Tolerances
-from .wording import SUMMARY_BUDGET, fall_sentence, free_sentence, name_list
+from .wording import SUMMARY_BUDGET, all_fixed_message, fall_sentence, free_sentence, name_list
 from .validate import gap_against_parts
 
 
@@ -353,10 +353,7 @@ def run_analysis(
     if not assembly.parts:
         raise InputError("the assembly has no solids")
     if not assembly.movable:
-        names = ", ".join(p.label or p.name for p in assembly.parts[:12])
-        more = f" and {len(assembly.parts) - 12} more" if len(assembly.parts) > 12 else ""
-        raise InputError(f"every part is fixed ({names}{more}): nothing can move, so there is "
-                         "nothing to analyse; --movable NAME lets a part move")
+        raise InputError(all_fixed_message(assembly.parts))
     if require_fixed and not any(p.fixed for p in assembly.parts) and not extra_contacts:
         raise InputError(
             "nothing is fixed: mark the table or base plate as fixed "

@@ -65,6 +65,52 @@ def name_list(assembly: Assembly, parts: list[int], shown: int = 2) -> str:
     return ", ".join(names[:shown]) + f", ... and {n - shown} more"
 
 
+def all_fixed_message(parts: list) -> str:
+    """The error for an assembly whose every part is fixed, saying by what.
+
+    Parts are grouped by what fixes them (their ``fixed_by``: a Fixed
+    property, a grounded joint, A2plus' fixedPosition, ``--fixed``), at
+    most :data:`_FIXED_SHOWN` names in all.
+
+    Parameters
+    ----------
+    parts : list of Part
+
+    Returns
+    -------
+    str
+        E.g. ``every part is fixed, so nothing can move and there is nothing
+        to analyse: Floor and Wall by their Fixed property; Box by grounded
+        joint GroundedJoint; --movable NAME lets a part move``.
+    """
+    groups: dict[str, list[str]] = {}
+    for p in parts:
+        groups.setdefault(p.fixed_by or "", []).append(p.label or p.name)
+    phrases = []
+    left = _FIXED_SHOWN
+    ordered = sorted(groups.items(), key=lambda kv: (not kv[0], -len(kv[1]), kv[0]))
+    for k, (why, names) in enumerate(ordered):
+        later = len(ordered) - k - 1  # every later group keeps at least one name
+        shown = names[:max(left - later, 1)]
+        left -= len(shown)
+        listed = ", ".join(shown)
+        if len(names) > len(shown):
+            listed += f" and {len(names) - len(shown)} more"
+        phrases.append(f"{listed} ({_by(why)})" if why else listed)
+    return ("every part is fixed, so nothing can move and there is nothing to analyse: "
+            + "; ".join(phrases) + "; --movable NAME lets a part move")
+
+
+#: Names listed at most in :func:`all_fixed_message`.
+_FIXED_SHOWN = 12
+
+
+def _by(why: str) -> str:
+    if why == "--fixed":
+        return "named with --fixed"
+    return f"by {why}"
+
+
 def join_phrases(phrases: list[str]) -> str:
     """``slide along X and Y and spin about Z`` from the single phrases."""
     from .stability import _join
@@ -206,6 +252,6 @@ def fall_sentence(assembly: Assembly, motion, budget: int = 250) -> str:
     return head + budget_join(sentences, budget - len(head), "groups")
 
 
-__all__ = ["PartGroup", "SUMMARY_BUDGET", "budget_join", "fall_phrase", "fall_sentence",
+__all__ = ["PartGroup", "SUMMARY_BUDGET", "all_fixed_message", "budget_join", "fall_phrase", "fall_sentence",
            "free_groups", "free_sentence", "group_phrases", "group_sentence", "join_phrases",
            "name_list", "short_label"]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fixturing.core.errors import InputError
 from fixturing.core.jsonout import analysis_dict
 from fixturing.core.model import Assembly
 from fixturing.core.pipeline import run_analysis
@@ -100,3 +101,19 @@ def test_name_list_shapes():
     assert name_list(asm, [0]) == "P0"
     assert name_list(asm, [0, 1, 2]) == "P0, P1 and P2"
     assert name_list(asm, [0, 1, 2, 3, 4]) == "P0, P1, ... and 3 more"
+
+
+def test_all_fixed_message_groups_parts_by_what_fixes_them():
+    parts = [box_part(f"P{k}", (10, 10, 10), (0, 0, 10 * k), fixed=True) for k in range(20)]
+    for k, p in enumerate(parts):
+        p.fixed_by = "Fixed property" if k < 17 else ("grounded joint GJ" if k < 19 else "--fixed")
+    with pytest.raises(InputError) as err:
+        run_analysis(Assembly(parts))
+    text = str(err.value)
+    assert text.startswith("every part is fixed")
+    # 12 names at most, every group named
+    assert "P0, P1, P2, P3, P4, P5, P6, P7, P8, P9 and 7 more (by Fixed property)" in text
+    assert "P17 and 1 more (by grounded joint GJ)" in text
+    assert "P19 (named with --fixed)" in text
+    assert text.endswith("--movable NAME lets a part move")
+    assert "\n" not in text

@@ -108,6 +108,13 @@ def _bowtie(doc):
     _feature(doc, "Bowtie", Part.Face(Part.makePolygon(pts)).extrude(FreeCAD.Vector(0, 0, 10)))
 
 
+def _inside_out(doc):
+    import Part
+
+    add_box(doc, "Floor", (100, 100, 10), (-50, -50, -10), True)
+    _feature(doc, "InsideOut", Part.makeBox(20, 20, 20).reversed())
+
+
 def _failed_box(doc):
     add_box(doc, "Floor", (100, 100, 10), (-50, -50, -10), True)
     box = add_box(doc, "Stale", (20, 20, 20), (0, 0, 0))
@@ -120,6 +127,7 @@ def _failed_box(doc):
     (_open_shell, "OpenBox", ("not closed", "Check geometry")),
     (_bowtie, "Bowtie", ("Check geometry",)),
     (_failed_box, "Stale", ("Invalid", "stale")),
+    (_inside_out, "InsideOut", ("inside out", "negative", "-8000", "Check geometry")),
 ])
 def test_invalid_geometry_is_refused_with_the_object_named(tmp_path, build, name, words):
     path = save_doc(tmp_path / f"{name}.FCStd", build)
@@ -238,3 +246,41 @@ def test_saved_results_are_not_parts_without_their_proxies(unstable_file, tmp_pa
     assert {p["name"] for p in data["parts"]} == {"Floor", "Base", "Over"}
     assert data["verdict"] == "unstable"
     assert digests(orphan) == before
+
+
+# ------------------------------------------------------------------ everything fixed
+
+
+def _all_fixed_differently(doc):
+    """Five stacked boxes, each fixed in its own way except Top (fixed by name)."""
+    add_box(doc, "Floor", (100, 100, 10), (-50, -50, -10), True)
+    frame = doc.addObject("App::Part", "Frame")
+    frame.addProperty("App::PropertyBool", "Fixed", "Fixturing", "Part does not move")
+    frame.Fixed = True
+    frame.addObject(add_box(doc, "Post", (10, 10, 10), (0, 0, 0)))
+    grounded = add_box(doc, "Block", (10, 10, 10), (0, 0, 10))
+    joint = doc.addObject("App::FeaturePython", "GroundedJoint")
+    joint.addProperty("App::PropertyLink", "ObjectToGround")
+    joint.ObjectToGround = grounded
+    a2 = add_box(doc, "Lid", (10, 10, 10), (0, 0, 20))
+    a2.addProperty("App::PropertyBool", "fixedPosition")
+    a2.fixedPosition = True
+    add_box(doc, "Top", (10, 10, 10), (0, 0, 30))
+
+
+def test_every_part_fixed_says_which_and_by_what(tmp_path):
+    path = save_doc(tmp_path / "fixed.FCStd", _all_fixed_differently)
+    before = digests(path)
+    proc = cli("analyze", path, "--fixed", "Top", "--json", tmp_path / "r.json")
+    line = assert_one_line_failure(proc, 2, "every part is fixed", "--movable")
+    assert "Floor (by Fixed property)" in line, line
+    assert "Post (by Fixed property of Frame)" in line, line
+    assert "Block (by grounded joint GroundedJoint)" in line, line
+    assert "Lid (by A2plus fixedPosition)" in line, line
+    assert "Top (named with --fixed)" in line, line
+    assert not (tmp_path / "r.json").exists()
+    # the way out it names works, and then the part is analysed
+    proc = cli("analyze", path, "--fixed", "Top", "--movable", "Lid")
+    assert proc.returncode == 0, proc.stderr
+    assert "Lid" in proc.stdout
+    assert digests(path) == before

@@ -8,22 +8,39 @@ removed and every target keeps its previous content.  Targets that are not
 regular files (``/dev/null``, ``/dev/full``, a pipe) are staged in the
 system's temporary folder and copied into the target when committing, so
 that the OS error of the device is reported.
+
+A run killed outright (SIGKILL, a power cut) cannot remove its staging
+folders.  Each folder therefore holds a ``.lock`` file that its run keeps
+locked (``flock``) while it lives; the kernel drops the lock when the
+process dies, however it dies.  The next run that stages an output in the
+same folder removes the stale ones: folders named like a staging folder
+whose lock it can take, and which hold nothing but the lock and files named
+after their target.  A folder without a lock (written by an older version)
+(or on a system without ``flock``) is removed only when it is older than
+:data:`STALE_AGE_S`.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import stat
 import tempfile
 import threading
+import time
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from .errors import OutputError
+
+try:  # POSIX; elsewhere stale folders are recognised by their age alone
+    import fcntl
+except ImportError:  # pragma: no cover - Windows
+    fcntl = None  # type: ignore[assignment]
 
 
 def reason(exc: BaseException) -> str:
@@ -46,12 +63,120 @@ def reason(exc: BaseException) -> str:
     return text or type(exc).__name__
 
 
+#: Name of the lock file in each staging folder.
+LOCK_NAME = ".lock"
+#: Prefix of staging folders in the system's temporary folder (device targets).
+DEVICE_PREFIX = "fixturing-stage-"
+#: Age (s) after which a staging folder without a lock file counts as stale.
+STALE_AGE_S = 3600.0
+_SIBLING = re.compile(r"^\.(?P<target>.+)\.fixturing-[0-9a-f]{8}$")
+_DEVICE = re.compile(r"^" + re.escape(DEVICE_PREFIX) + r"[A-Za-z0-9_]{8}$")
+
+
 @dataclass
 class _Staged:
     target: Path
     temp: Path
     folder: Path
     device: bool
+    lock: int = -1
+
+
+def _take_lock(folder: Path) -> int:
+    """Create the folder's lock file already locked; returns its descriptor.
+
+    The file is locked under a temporary name and then renamed to
+    :data:`LOCK_NAME`, so that no other run can find it unlocked.
+    """
+    if fcntl is None:  # pragma: no cover - Windows
+        return -1
+    pending = folder / (LOCK_NAME + ".tmp")
+    fd = os.open(pending, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o600)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        os.replace(pending, folder / LOCK_NAME)
+    except OSError:
+        os.close(fd)
+        raise
+    return fd
+
+
+def _removable(folder: Path, target_name: str | None) -> bool:
+    """True when ``folder`` holds only what a staging folder holds: regular
+    files, the lock or files named after the target (any file for a device
+    target, ``target_name`` None)."""
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return False
+    for e in entries:
+        if e.is_symlink() or not e.is_file(follow_symlinks=False):
+            return False
+        if e.name in (LOCK_NAME, LOCK_NAME + ".tmp"):
+            continue
+        if target_name is not None and not e.name.startswith(target_name):
+            return False
+    return True
+
+
+def _remove_if_stale(folder: Path, target_name: str | None) -> bool:
+    """Remove one staging folder left by a run that has died; True if removed."""
+    try:
+        if folder.is_symlink() or not folder.is_dir() or not _removable(folder, target_name):
+            return False
+        lock = folder / LOCK_NAME
+        if fcntl is None or not lock.exists():
+            if time.time() - folder.stat().st_mtime < STALE_AGE_S:
+                return False  # being created now, or by an older version that may still run
+            shutil.rmtree(folder, ignore_errors=True)
+            return True
+        fd = os.open(lock, os.O_RDWR)
+    except OSError:
+        return False
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            return False  # its run is alive
+        shutil.rmtree(folder, ignore_errors=True)
+        return True
+    finally:
+        os.close(fd)
+
+
+def clean_stale(folder: str | os.PathLike) -> list[Path]:
+    """Remove the staging folders that killed runs left in ``folder``.
+
+    Parameters
+    ----------
+    folder : path
+        A folder outputs are written to (its staging folders are hidden
+        entries ``.NAME.fixturing-XXXXXXXX``), or the system's temporary
+        folder (``fixturing-stage-XXXXXXXX``, staging of device targets).
+
+    Returns
+    -------
+    list of Path
+        The folders removed.  Folders of live runs, and anything that is not
+        plainly a staging folder, are left alone; errors are ignored (a
+        folder that cannot be read is simply not cleaned).
+    """
+    folder = Path(folder)
+    removed: list[Path] = []
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return removed
+    for name in names:
+        m = _SIBLING.match(name)
+        target_name = m.group("target") if m else None
+        if m is None and not _DEVICE.match(name):
+            continue
+        path = folder / name
+        if _remove_if_stale(path, target_name):
+            removed.append(path)
+    return removed
 
 
 class AtomicOutputs:
@@ -108,15 +233,21 @@ class AtomicOutputs:
                 break
         try:
             if device:
-                folder = Path(tempfile.mkdtemp(prefix="fixturing-"))
+                clean_stale(tempfile.gettempdir())
+                folder = Path(tempfile.mkdtemp(prefix=DEVICE_PREFIX))
             else:
                 parent.mkdir(parents=True, exist_ok=True)
+                clean_stale(parent)
                 folder = parent / f".{target.name}.fixturing-{uuid.uuid4().hex[:8]}"
                 folder.mkdir()
         except OSError as exc:
             raise OutputError(f"cannot write {target}: {reason(exc)}") from exc
         staged = _Staged(target, folder / target.name, folder, device)
         self._staged.append(staged)
+        try:
+            staged.lock = _take_lock(folder)
+        except OSError as exc:
+            raise OutputError(f"cannot write {target}: {reason(exc)}") from exc
         kept = " (the previous file is kept)" if target.exists() and not device else ""
         try:
             write(staged.temp)
@@ -176,6 +307,9 @@ class AtomicOutputs:
         """Remove every staging folder (targets are left as they are)."""
         for s in self._staged:
             shutil.rmtree(s.folder, ignore_errors=True)
+            if s.lock >= 0:
+                os.close(s.lock)
+                s.lock = -1
         self._staged = []
 
 
@@ -203,4 +337,4 @@ def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
     return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
 
 
-__all__ = ["AtomicOutputs", "same_file", "reason"]
+__all__ = ["AtomicOutputs", "clean_stale", "same_file", "reason"]

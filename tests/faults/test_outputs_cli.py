@@ -213,3 +213,36 @@ def test_save_needs_an_fcstd_name(block_file, tmp_path):
     proc = cli("fixture", block_file, "--mode", "gravity", "--save", tmp_path / "copy.step")
     assert_one_line_failure(proc, 2, "copy.step", ".FCStd")
     assert not (tmp_path / "copy.step").exists()
+
+
+# ------------------------------------------------------------------ killed runs
+
+
+_STAGE_AND_WAIT = """
+import sys, time
+from fixturing.core.atomic import AtomicOutputs
+out = AtomicOutputs()
+out.stage(sys.argv[1], lambda p: p.write_text("partial"))
+print("staged", flush=True)
+time.sleep(600)
+"""
+
+
+def test_next_run_removes_the_staging_folder_of_a_killed_run(block_file, tmp_path):
+    """A run killed with SIGKILL while writing leaves its hidden staging folder
+    (nothing can remove it then); the next CLI run writing there removes it."""
+    target = tmp_path / "out" / "r.json"
+    target.parent.mkdir()
+    target.write_text('{"previous": true}\n')
+    killed = subprocess.Popen([sys.executable, "-c", _STAGE_AND_WAIT, str(target)], cwd=ROOT,
+                              stdout=subprocess.PIPE, text=True)
+    assert killed.stdout.readline().strip() == "staged"
+    os.kill(killed.pid, signal.SIGKILL)
+    killed.wait()
+    assert not no_staging_left(target.parent)
+    assert json.loads(target.read_text()) == {"previous": True}
+
+    proc = cli("fixture", block_file, "--mode", "gravity", "--json", target)
+    assert proc.returncode == 0, proc.stderr
+    assert no_staging_left(target.parent)
+    assert json.loads(target.read_text())["verdict"]

@@ -8,8 +8,6 @@ CC0 1.0.  Each test uses the smallest document that shows the behaviour.
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -17,6 +15,8 @@ import pytest
 from fixturing.cad import import_freecad
 
 import_freecad()
+
+from clikit import cli as run_cli  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 REAL = ROOT / "tests" / "data" / "real"
@@ -27,8 +27,7 @@ TIMEOUT = 900
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "fixturing", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=TIMEOUT)
+    return run_cli(*args, timeout=TIMEOUT)
 
 
 def assert_one_line_error(proc, code, *words):
@@ -58,7 +57,7 @@ def test_assembly4_parts_carry_their_link_labels_and_body_is_ambiguous(tmp_path)
 
 def test_everything_fixed_by_a_wildcard_then_movable_overrides():
     proc = cli("analyze", HYPNOTIC, "--fixed", "*")
-    assert_one_line_error(proc, 2, "every part is fixed")
+    assert_one_line_error(proc, 2, "every part is fixed", "Wheel", "named with --fixed")
     proc = cli("analyze", HYPNOTIC, "--fixed", "*", "--movable", "Wheel")
     assert proc.returncode == 0, proc.stderr
     assert "Wheel" in proc.stdout

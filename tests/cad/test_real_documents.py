@@ -2,7 +2,10 @@
 
 The files are in ``tests/data/real`` (sources and licences in its README):
 Assembly4 examples and a ball-bearing STEP from Zolko-123/FreeCAD_Examples,
-CC0 1.0.  Each test uses the smallest document that shows the behaviour.
+CC0 1.0; a FreeCAD 1.0 Assembly workbench crank-slider from
+AnesBenmerzoug/FreeCAD-Assembly2MuJoCo, LGPL 2.1; NIST's CTC-01 test part
+(STEP AP203), a US government work.  Each test uses the smallest document
+that shows the behaviour.
 """
 
 from __future__ import annotations
@@ -10,11 +13,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fixturing.cad import import_freecad
 
-import_freecad()
+FreeCAD = import_freecad()
 
 from clikit import cli as run_cli  # noqa: E402
 
@@ -23,6 +27,9 @@ REAL = ROOT / "tests" / "data" / "real"
 HYPNOTIC = REAL / "asm4_hypnotic" / "asm_Hypnotic.fcstd"
 BIELLE = REAL / "asm4_bielle" / "asm_Bielle.fcstd"
 BEARING = REAL / "bearing" / "bearing_20x37x9.stp"
+CRANK = REAL / "fc1_crank_slider" / "crank_and_slider_assembly.FCStd"
+CTC01 = REAL / "nist_ctc_01" / "nist_ctc_01_asme1_ap203.stp"
+FREECAD_1 = int(FreeCAD.Version()[0]) >= 1
 TIMEOUT = 900
 
 
@@ -107,3 +114,63 @@ def test_a_stalled_clean_motion_qp_falls_back_to_the_lp(tmp_path):
     g = res.assembly.gravity
     work = sum(res.assembly.parts[m.part].mass * float(m.v @ g) for m in res.stability.motion)
     assert res.stability.motion and work > 0
+
+
+def _weight_rate(data) -> float:
+    """d/dt of the height of the moving parts' mass, sum m * vz at each centre of mass."""
+    rate = 0.0
+    parts = {p["label"]: p for p in data["parts"]}
+    for label, m in data["motion"].items():
+        com = np.asarray(parts[label]["com_mm"])
+        v = np.asarray(m["v"]) + np.cross(np.asarray(m["w"]), com)
+        rate += parts[label]["mass_kg"] * v[2]
+    return rate
+
+
+def test_freecad1_assembly_grounded_base_and_its_joints_named(tmp_path):
+    """A FreeCAD 1.0 Assembly: Base grounded by its joint, the linkage falls (no
+    joint is modelled).  FreeCAD 0.20 drops the assembly object on open: said so."""
+    out = tmp_path / "r.json"
+    proc = cli("analyze", CRANK, "--json", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stdout + proc.stderr
+    data = json.loads(out.read_text())
+    parts = {p["label"]: p for p in data["parts"]}
+    assert set(parts) == {"Base", "Crank", "ConnectingRod", "SliderRod"}
+    assert [k for k, p in parts.items() if p["fixed"]] == ["Base"]
+    assert data["verdict"] == "unstable"
+    assert set(data["motion"]) == {"Crank", "ConnectingRod", "SliderRod"}
+    assert _weight_rate(data) < 0  # the motion shown lowers the weight
+    warnings = "\n".join(data["warnings"])
+    if FREECAD_1:
+        assert "Slider joint Slider (SliderRod and Base) is not modelled" in warnings
+        assert "Revolute joint Revolute (Crank and Base) is not modelled" in warnings
+    else:
+        assert "written by FreeCAD 1.0" in warnings
+        assert "Assembly::AssemblyObject" in warnings
+
+
+def test_freecad1_assembly_everything_fixed_says_by_what():
+    proc = cli("analyze", CRANK, "--fixed", "Crank", "ConnectingRod", "SliderRod")
+    assert_one_line_error(proc, 2, "every part is fixed", "Base (by grounded joint GroundedJoint)",
+                          "SliderRod, ConnectingRod, Crank (named with --fixed)", "--movable")
+
+
+def test_nist_ctc01_plate_is_one_part_that_falls(tmp_path):
+    """NIST CTC-01: one solid, named by its STEP product; its mass is density x volume."""
+    out = tmp_path / "r.json"
+    proc = cli("analyze", CTC01, "--json", out)
+    assert_one_line_error(proc, 2, "nothing is fixed")
+    proc = cli("fixture", CTC01, "--mode", "gravity", "--json", out)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    (part,) = data["parts"]
+    assert part["mass_kg"] == pytest.approx(7850e-9 * part["volume_mm3"], rel=1e-6)
+    assert 100 < part["mass_kg"] < 130  # the 115 kg plate the issue names
+    assert data["verdict_before"] == "unstable" and data["fixture_found"]
+    assert data["verdict_after"] in ("stable", "neutral")  # gravity mode: it no longer falls
+    # the fixel forces (along their normals) balance the weight
+    total = sum(f["force_N"] * np.asarray(f["normal"]) for f in data["fixels"])
+    weight = part["mass_kg"] * 9.80665
+    assert total[2] == pytest.approx(weight, rel=1e-3)
+    assert np.hypot(total[0], total[1]) < 1e-3 * weight

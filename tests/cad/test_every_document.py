@@ -7,9 +7,10 @@ no fixture.  Exit 1 (an unexpected error) is a failure of this test.  The
 documents and every file next to them stay byte-identical.
 
 Each document is run as a new user would: ``analyze`` with every output,
-``fixture`` with every output and ``--save``, and, when the document fixes
-nothing, ``analyze --fixed`` on its lowest part (read from the fixture's
-JSON).
+``fixture`` with every output and ``--save`` (in gravity mode, the cheaper
+one: robust synthesis on these files is tested elsewhere and would double
+this sweep's time), and, when the document fixes nothing, ``analyze
+--fixed`` on its lowest part (read from the fixture's JSON).
 """
 
 from __future__ import annotations
@@ -87,8 +88,8 @@ def test_no_traceback_and_documented_exit(document, tmp_path):
     nothing_fixed = proc.returncode == 2 and "nothing is fixed" in proc.stderr
 
     out = tmp_path / "fixture"
-    proc = cli("fixture", document, "--json", out / "f.json", "--csv", out / "f.csv",
-               "--report", out / "f.html", "--save", out / "saved.FCStd")
+    proc = cli("fixture", document, "--mode", "gravity", "--json", out / "f.json", "--csv",
+               out / "f.csv", "--report", out / "f.html", "--save", out / "saved.FCStd")
     _check(proc, "fixture")
     data = _strict_json(out / "f.json") if proc.returncode in (0, 3) else {}
     if proc.returncode == 0:

@@ -24,6 +24,7 @@ from .fixel_lp import FixelProblem, load_cases
 from .fixels import FORMS, MODES, Fixel, SynthesisResult, SynthesisSettings, Verification
 from .model import Assembly, Contact
 from .progress import notify
+from .prune import drop_unloaded_fixels
 from .regions import CandidateSet
 from .tolerance import Tolerances
 from .verification import verify
@@ -187,9 +188,19 @@ def _finish(problem: FixelProblem, settings: SynthesisSettings, fixels: list[Fix
             mip_gap: float = 0.0) -> SynthesisResult:
     """Gravity-case forces of the final fixels, verification, the result."""
     fixels = fixel_lp.gravity_forces(problem, fixels, solves)
+    # With friction: unloaded fixels that no load case needs are dropped
+    # (the full set stays when the smaller one fails verification).
+    full = fixels
+    pruned = drop_unloaded_fixels(problem, fixels, settings.mode)
+    if pruned is not full:
+        fixels = fixel_lp.gravity_forces(problem, pruned, solves)
     notify(problem.progress, "verification", f"{len(fixels)} fixels")
     ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
                  problem.cases, problem.backend)
+    if not ver.ok and fixels is not full:
+        fixels = fixel_lp.gravity_forces(problem, full, solves)
+        ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
+                     problem.cases, problem.backend)
     total = float(sum(f.force for f in fixels))
     if ver.ok and not fixels:
         msg = "no fixels needed: the assembly holds every load case as it is"

@@ -9,6 +9,7 @@ forces inside their cones, and the verification of every load case.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -153,3 +154,33 @@ def test_fewest_with_friction():
     asm, tol, contacts, cand, syn = _run([ramp, box], fr, mode="robust", fewest=True)
     assert syn.ok, syn.message
     assert syn.verification.cases_held == syn.verification.cases_total
+
+
+def test_robust_fixture_with_friction_keeps_no_redundant_unloaded_fixel():
+    """Cube on a table below the torsion threshold (mu = 0.8 * 0.1 sqrt(3/2)): the
+    fixture must hold the turning.  Every fixel left without load under gravity is
+    needed by some load case (without it one case is not held), and a locator added
+    by hand on the top face, unloaded and useless, is dropped."""
+    from fixturing.core.fixel_lp import fixel_problem
+    from fixturing.core.fixels import Fixel
+    from fixturing.core.prune import cases_held, drop_unloaded_fixels
+
+    d = 0.1
+    floor = box_part("Floor", (400, 400, 10), (-200, -200, -10), fixed=True)
+    box = box_part("Box", (10, 10, 10), (-5, -5, 0))
+    settings = SynthesisSettings(mode="robust", disturbance=d)
+    asm, tol, contacts, cand, syn = _run([floor, box], FrictionSettings(mu=0.8 * d * math.sqrt(1.5)),
+                                         mode="robust", disturbance=d)
+    assert syn.ok and syn.fixels
+    problem = fixel_problem(asm, contacts, cand, tol, settings)
+    assert cases_held(problem, syn.fixels)
+    for k, f in enumerate(syn.fixels):
+        if f.force <= 0.0:
+            assert not cases_held(problem, syn.fixels[:k] + syn.fixels[k + 1:])
+    face = next(f.name for f in asm.parts[1].planar_faces if f.normal[2] > 0.9)
+    top = Fixel(1, face, np.array([0.0, 0.0, 10.0]), np.array([0.0, 0.0, -1.0]), 0.0, -1)
+    kept = drop_unloaded_fixels(problem, syn.fixels + [top], "robust")
+    assert [id(f) for f in kept] == [id(f) for f in syn.fixels]
+    # Frictionless runs are never pruned.
+    plain = replace(asm, friction=FrictionSettings())
+    assert drop_unloaded_fixels(replace(problem, assembly=plain), syn.fixels + [top], "robust")[-1] is top

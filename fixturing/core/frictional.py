@@ -206,7 +206,9 @@ def analyze_with_friction(
         # Large models: the frictionless forces first.  Spread evenly over
         # each point's cone edges they are an equilibrium inside every cone
         # (one that uses no friction), found on the k-times smaller matrix.
-        c0, _ = equilibrium_forces(plain, tol, solves, backend)
+        c0 = interior_forces(plain, tol, solves, backend)
+        if c0 is None:
+            c0, _ = equilibrium_forces(plain, tol, solves, backend)
         holds_without = c0 is not None
         if holds_without:
             c = spread_forces(wm, even_forces(contacts, c0))
@@ -257,6 +259,29 @@ def analyze_with_friction(
     normal = np.bincount(wm.column_point, weights=c, minlength=wm.n_points) * wm.force_scale
     return StabilityResult(verdict=verdict, forces=normal, residual=residual, motion=[], free=free,
                            coupled_free=coupled, wrench=wm, solves=solves, friction=outcome)
+
+
+def interior_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None) -> np.ndarray | None:
+    """Frictionless forces in the relative interior of the force LP's optimal face, or None.
+
+    HiGHS' interior-point method without crossover loads every point that
+    some optimum loads (a simplex vertex loads few), which lets
+    :func:`locked_parts` prove far more parts still.  None when highspy is
+    missing, when the LP is not solved to optimality this way or its
+    residual is too large (the caller then solves it as usual).
+    """
+    from .stability import QP_MAX_POINTS
+
+    if wm.n_columns <= QP_MAX_POINTS or not len(wm.g) or lp.resolve_backend(backend) != "highspy":
+        return None
+    res = lp.solve(np.ones(wm.n_columns), A_eq=wm.W, b_eq=-wm.g, backend=backend, interior=True)
+    solves.append({"lp": "force-interior", "status": res.status, "solver": res.solver,
+                   "seconds": res.seconds, "iterations": res.iterations, **res.size})
+    if res.status != lp.OPTIMAL or res.x is None:
+        return None
+    c = np.maximum(res.x, 0.0)
+    resid = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
+    return c if resid <= tol.lp_feasibility else None
 
 
 def even_forces(contacts: list[Contact], c: np.ndarray) -> np.ndarray:

@@ -259,6 +259,7 @@ def solve(
     backend: str | None = None,
     hessian_diag: np.ndarray | None = None,
     start: np.ndarray | None = None,
+    interior: bool = False,
 ) -> LPResult:
     """Minimise ``c @ x (+ x @ diag(h) @ x / 2)`` subject to linear constraints and bounds.
 
@@ -290,6 +291,11 @@ def solve(
     start : (n,) array, optional
         A feasible point of a MIP handed to HiGHS as its first incumbent
         (highspy only; SciPy's ``milp`` takes none and ignores it).
+    interior : bool
+        Solve an LP by HiGHS' interior-point method without crossover: the
+        point returned lies in the relative interior of the optimal face
+        (as many variables positive as any optimum has), not at a vertex.
+        highspy only; SciPy solves the LP as usual.
 
     Returns
     -------
@@ -329,7 +335,7 @@ def solve(
     if use == "highspy":
         if highspy is None:
             raise ImportError("highspy is not installed")
-        res = _solve_highspy(problem, limit, iteration_limit, hessian_diag, start)
+        res = _solve_highspy(problem, limit, iteration_limit, hessian_diag, start, interior)
     else:
         res = _solve_scipy(problem, limit, iteration_limit)
     res.seconds = time.perf_counter() - t0
@@ -377,8 +383,11 @@ class _Problem:
 
 
 def _solve_highspy(p: _Problem, time_limit, iteration_limit, hessian_diag=None,
-                   start=None) -> LPResult:
+                   start=None, interior: bool = False) -> LPResult:
     h = _new_highs()
+    if interior and hessian_diag is None and not p.is_mip:
+        h.setOptionValue("solver", "ipm")
+        h.setOptionValue("run_crossover", "off")
     inf = highspy.kHighsInf
     A = p.A
     lp = highspy.HighsLp()

@@ -105,3 +105,30 @@ def test_two_loaded_points_do_not_lock_a_contact():
     # A third point off that line locks it again.
     c[wm.column_point == 2] = 1.0
     assert locked_parts(contacts, wm, c, tol) == {1}
+
+
+def test_interior_forces_load_every_point_some_equilibrium_loads(monkeypatch):
+    """A brick bridging two bricks (running bond): every corner of both bearing
+    patches carries load in some equilibrium, and the interior-point forces load
+    them all, so all three bricks are proven still."""
+    from fixturing.core import lp
+    from fixturing.core.frictional import interior_forces
+
+    if lp.resolve_backend(None) != "highspy":
+        pytest.skip("the interior-point forces need highspy")
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 0)
+    parts = [box_part("Floor", (200, 200, 10), (-100, -100, -10), fixed=True),
+             box_part("L", (20, 10, 5), (-20, 0, 0)), box_part("R", (20, 10, 5), (0, 0, 0)),
+             box_part("Top", (20, 10, 5), (-10, 0, 5))]
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances()
+    contacts = run_analysis(Assembly(parts), require_fixed=True).contacts
+    plain, wm = build_wrench(asm, contacts), build_friction_wrench(asm, contacts)
+    c = interior_forces(plain, tol, [])
+    assert c is not None and np.linalg.norm(plain.W @ c + plain.g) <= 1e-6 * np.linalg.norm(plain.g)
+    top = asm.index("Top")
+    bearing = [k for k, ct in enumerate(contacts) if top in (ct.a, ct.b) and abs(ct.normal[2]) > 0.9]
+    assert len(bearing) == 2
+    pts = np.isin(plain.point_contact, bearing)
+    assert np.all(c[pts] > 1e-6 * c.max())
+    assert locked_parts(contacts, wm, spread_forces(wm, c), tol) == {1, 2, 3}

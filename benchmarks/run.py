@@ -42,6 +42,7 @@ if str(ROOT) not in sys.path:
 
 from fixturing.core import synthesis as synthesis_module  # noqa: E402
 from fixturing.core.budget import run_deadline  # noqa: E402
+from fixturing.core.errors import SolverError  # noqa: E402
 from fixturing.core.model import Assembly  # noqa: E402
 from fixturing.core.pipeline import run_analysis  # noqa: E402
 from fixturing.core.polyhedron import box_part  # noqa: E402
@@ -721,7 +722,14 @@ def bench_friction(sizes: list[int], repeat: int) -> list[dict]:
         asm = build_assembly(blocks)
         asm.friction = FrictionSettings(mu=mu)
         t0 = time.perf_counter()
-        res = run_analysis(asm, Tolerances(), require_fixed=False)
+        try:
+            res = run_analysis(asm, Tolerances(), require_fixed=False)
+        except SolverError as exc:  # a solve stopped at its time limit: reported, the run goes on
+            t_an = time.perf_counter() - t0
+            results.append({"mu": mu, "n": n, "scene": "tower-topple (friction synthesis)",
+                            "error": str(exc), "analysis_seconds": t_an})
+            emit(f"  friction synthesis toppling tower N={n} mu={mu}: analysis failed after {t_an:.1f} s: {exc}")
+            continue
         t_an = time.perf_counter() - t0
         between = [c for c in res.contacts if c.b >= 0]
         t0 = time.perf_counter()
@@ -756,7 +764,9 @@ def print_friction(results: list[dict]) -> None:
                     "ratio", "LPs s mu=0", "LPs s mu>0", "verdict mu=0", "verdict mu>0"], rows))
         emit()
     rows = [[r["mu"], r["n"], r["regions"], r["analysis_seconds"], r["synthesis_seconds"],
-             r["verify_seconds"], r["fixels"], r["verified"]] for r in results if "mu" in r]
+             r["verify_seconds"], r["fixels"], r["verified"]] for r in results if "mu" in r and "error" not in r]
+    rows += [[r["mu"], r["n"], None, r["analysis_seconds"], None, None, None, "analysis failed"]
+             for r in results if "error" in r]
     if rows:
         emit(table("Gravity-mode synthesis on the toppling tower (core)",
                    ["mu", "N", "regions", "analysis s", "synthesis s", "verify s", "fixels", "verified"],

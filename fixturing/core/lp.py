@@ -430,11 +430,29 @@ def _solve_highspy(p: _Problem, time_limit, iteration_limit, hessian_diag=None,
         sol.col_value = np.asarray(start, dtype=float).tolist()
         sol.value_valid = True
         h.setSolution(sol)
+    t0 = time.perf_counter()
     h.run()
     model_status = h.getModelStatus()
     status = _highs_table().get(model_status, ERROR)
+    detail = h.modelStatusToString(model_status)
+    if status == ERROR and not is_mip and hessian_diag is None and not interior:
+        # HiGHS' dual simplex can stop on a badly conditioned LP ("ratio test
+        # failed due to excessive dual values") with no model status.  Its
+        # interior-point method (with crossover) decides such LPs; it is run
+        # once, in the time left, and the retry is named in the detail.
+        h.clearSolver()
+        h.setOptionValue("solver", "ipm")
+        h.setOptionValue("run_crossover", "on")
+        if time_limit is not None:
+            h.setOptionValue("time_limit",
+                             max(float(time_limit) - (time.perf_counter() - t0), 0.01))
+        h.run()
+        model_status = h.getModelStatus()
+        status = _highs_table().get(model_status, ERROR)
+        detail = (f"simplex stopped with {detail!r}; interior point: "
+                  f"{h.modelStatusToString(model_status)}")
     info = h.getInfo()
-    res = LPResult(status=status, solver="highspy", detail=h.modelStatusToString(model_status))
+    res = LPResult(status=status, solver="highspy", detail=detail)
     res.iterations = int(info.mip_node_count if is_mip else info.simplex_iteration_count)
     if status in SOLUTION_READABLE and int(info.primal_solution_status) == _PRIMAL_FEASIBLE:
         x = np.asarray(h.getSolution().col_value, dtype=float)
@@ -470,11 +488,17 @@ def _solve_scipy(p: _Problem, time_limit, iteration_limit) -> LPResult:
     _read_scipy_point(res, p, x, out.fun)
     if res.x is not None and is_mip:
         res.mip_gap = float(getattr(out, "mip_gap", 0.0) or 0.0)
+    if res.status == ERROR and not is_mip:
+        # As with highspy: one retry by the interior-point method.
+        again = _solve_linprog(p, time_limit, None, method="highs-ipm")
+        again.detail = f"simplex stopped with {res.detail!r}; interior point: {again.detail}"
+        return again
     return res
 
 
-def _solve_linprog(p: _Problem, time_limit, iteration_limit: int) -> LPResult:
-    """An iteration-limited LP through ``linprog`` (``milp`` has no such limit)."""
+def _solve_linprog(p: _Problem, time_limit, iteration_limit: int | None,
+                   method: str = "highs") -> LPResult:
+    """An LP through ``linprog``: iteration-limited (``milp`` has no such limit) or by ``method``."""
     from scipy.optimize import linprog
 
     A = p.A.tocsr()
@@ -483,14 +507,16 @@ def _solve_linprog(p: _Problem, time_limit, iteration_limit: int) -> LPResult:
     down = ~eq & np.isfinite(p.row_lo)
     A_ub = sp.vstack([A[up], -A[down]], format="csr")
     b_ub = np.concatenate([p.row_hi[up], -p.row_lo[down]])
-    options: dict = {"maxiter": iteration_limit, "disp": False}
+    options: dict = {"disp": False}
+    if iteration_limit is not None:
+        options["maxiter"] = iteration_limit
     if time_limit is not None:
         options["time_limit"] = float(time_limit)
     bounds = [(lo if np.isfinite(lo) else None, hi if np.isfinite(hi) else None)
               for lo, hi in zip(p.lb, p.ub)]
     out = linprog(p.c, A_ub=A_ub if A_ub.shape[0] else None, b_ub=b_ub if len(b_ub) else None,
                   A_eq=A[eq] if np.any(eq) else None, b_eq=p.row_lo[eq] if np.any(eq) else None,
-                  bounds=bounds, method="highs", options=options)
+                  bounds=bounds, method=method, options=options)
     res = LPResult(status=_scipy_status(out.status, str(out.message)), solver="scipy",
                    detail=str(out.message), iterations=int(getattr(out, "nit", 0) or 0))
     x = None if out.x is None else np.asarray(out.x, dtype=float)

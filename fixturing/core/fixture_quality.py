@@ -86,8 +86,10 @@ class FixtureQuality:
             sm = self.margins.support_mm.get(pq.part)
             txt = (f"{pq.closure.sentence(p.label or p.name)}; epsilon L1 {pq.eps_l1.value:.4g}, "
                    f"Linf {pq.eps_linf.value:.4g} (L = {pq.length:.4g} mm)")
-            if sm is not None:
-                txt += f"; centre of mass {sm:.4g} mm inside the support polygon" if sm >= 0 else \
+            if sm is not None and sm == 0:
+                txt += "; centre of mass on the edge of the support polygon"
+            elif sm is not None:
+                txt += f"; centre of mass {sm:.4g} mm inside the support polygon" if sm > 0 else \
                     f"; centre of mass {-sm:.4g} mm OUTSIDE the support polygon"
             if pq.expected is not None:
                 txt += f"; expected force {pq.expected.value:.4g} N"

@@ -229,8 +229,9 @@ def support_margin(assembly: Assembly, contacts: list[Contact], part: int) -> fl
     The support polygon is the convex hull, projected along gravity, of the
     contact points on ``part`` (from fixed parts and fixels) whose force
     points within :data:`SUPPORT_ANGLE_DEG` of straight up.  Positive when
-    the projected centre of mass is inside; ``None`` when nothing carries the
-    part from below.
+    the projected centre of mass is inside, 0 when it is on the edge (to
+    round-off of the coordinates); ``None`` when nothing carries the part
+    from below.
     """
     from shapely.geometry import MultiPoint, Point
 
@@ -245,8 +246,13 @@ def support_margin(assembly: Assembly, contacts: list[Contact], part: int) -> fl
     origin = Point(0.0, 0.0)
     if hull.geom_type == "Polygon":
         d = hull.exterior.distance(origin)
-        return float(d if hull.contains(origin) else -d)
-    return float(-hull.distance(origin))
+        d = d if hull.contains(origin) else -d
+    else:
+        d = -hull.distance(origin)
+    # A distance at round-off of the points' coordinates is on the edge
+    # (a ball on one point support: 1e-14 mm is neither inside nor outside).
+    scale = max(float(np.abs(pc - com).max()), 1.0)
+    return 0.0 if abs(d) <= 1e-9 * scale else float(d)
 
 
 def supporting_points(assembly: Assembly, contacts: list[Contact], part: int) -> np.ndarray:

@@ -59,6 +59,9 @@ def test_support_margin_is_the_distance_of_the_com_to_the_support_edge():
     assert support_margin(asm, cts, 1) == pytest.approx(20.0, abs=1e-6)
     asm, cts = _box_on_floor(x0=170.0)  # COM at 220: outside by 20
     assert support_margin(asm, cts, 1) == pytest.approx(-20.0, abs=1e-6)
+    # COM over the floor's edge (x = 200), up to round-off: on the edge, not "outside".
+    asm, cts = _box_on_floor(x0=150.0 + 3e-14)
+    assert support_margin(asm, cts, 1) == 0.0
 
 
 def test_load_factor_of_a_supported_box_is_unbounded_above():

@@ -372,9 +372,20 @@ def _motion_lines(res) -> None:
     """How each falling part falls, in words."""
     from .core.words import describe_motion
 
-    for m in res.stability.motion[:12]:
+    for m in res.stability.motion[:LISTED]:
         text = describe_motion(res.assembly, m.part, m.v, m.w, res.contacts)
         print(f"  {res.assembly.parts[m.part].label}: {text}")
+    _more(len(res.stability.motion), "falling parts")
+
+
+#: At most this many lines per list on stdout; the JSON, CSV and report keep them all.
+LISTED = 12
+
+
+def _more(count: int, what: str) -> None:
+    """The line that stands for the rest of a list cut at :data:`LISTED`."""
+    if count > LISTED:
+        print(f"  ... and {count - LISTED} more {what} (all of them in the JSON, CSV and report)")
 
 
 def _fixture(api, args) -> int:
@@ -406,11 +417,12 @@ def _fixture(api, args) -> int:
         print("  no fixture needed")
     else:
         print(f"  mode {syn.mode}{' (fewest)' if syn.fewest else ''}: {syn.message}")
-        for k, f in enumerate(syn.fixels, 1):
+        for k, f in enumerate(syn.fixels[:LISTED], 1):
             part = res.assembly.parts[f.part]
             words = describe_face(res.assembly, part, f.face)
             print(f"  fixel {k}: {part.label}.{f.face}{f' ({words})' if words else ''} at "
                   f"({f.point[0]:.2f}, {f.point[1]:.2f}, {f.point[2]:.2f}) mm, {f.force:.4g} N")
+        _more(len(syn.fixels), "fixels")
         for k, e in enumerate(getattr(syn, "elements", None) or [], 1):
             part = res.assembly.parts[e.part]
             c = e.centre
@@ -421,8 +433,11 @@ def _fixture(api, args) -> int:
         if syn.verification is not None and syn.ok:
             print(f"  after: {syn.verification.verdict}")
         if getattr(run, "quality", None) is not None:
-            for line in run.quality.summary_lines(res.assembly):
+            lines = run.quality.summary_lines(res.assembly)
+            per_part = len(run.quality.parts)  # one line per part first, then the assembly's
+            for line in lines[:min(per_part, LISTED)] + lines[per_part:]:
                 print(f"  quality: {line}")
+            _more(per_part, "parts' quality lines")
         for name, _q, n, total in run.alternatives:
             print(f"  compare: {name}: {n} fixel(s), {total:.4g} N")
         for line in run.advice:

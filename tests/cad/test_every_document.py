@@ -36,30 +36,8 @@ def _documents() -> list[Path]:
 
 DOCUMENTS = _documents()
 
-#: Known failures, each with what it does (the test fails when it stops failing).
-#: On FreeCAD 1.0 (Debian 13: Python 3.13, HiGHS 1.x from highspy and SciPy) the
-#: bearing's gravity-mode fixture ends "error: force LP ended with status error
-#: (Not Set)", exit 1, one line, no traceback; FreeCAD 0.20 on the host solves it.
-_KNOWN = {
-    "bearing_20x37x9.stp": (lambda: _freecad_major() >= 1,
-                            "FreeCAD 1.0 environment: the force LP of fixture --mode gravity ends "
-                            "with HiGHS status error (Not Set), exit 1"),
-}
-
-
-def _freecad_major() -> int:
-    import FreeCAD
-
-    return int(FreeCAD.Version()[0])
-
-
 def _params():
-    out = []
-    for p in DOCUMENTS:
-        known = _KNOWN.get(p.name)
-        marks = [pytest.mark.xfail(strict=True, reason=known[1])] if known and known[0]() else []
-        out.append(pytest.param(p, id=str(p.relative_to(ROOT)), marks=marks))
-    return out
+    return [pytest.param(p, id=str(p.relative_to(ROOT))) for p in DOCUMENTS]
 
 
 def _check(proc, what: str) -> None:

@@ -216,7 +216,8 @@ def analyze_with_friction(
             if residual > tol.force_residual_factor * tol.lp_feasibility:
                 c = None
     if c is None:
-        c, residual = equilibrium_forces(wm, tol, solves, backend)
+        c, residual = equilibrium_forces(wm, tol, solves, backend,
+                                         interior=wm.n_columns > QP_MAX_POINTS)
     fixels_plain = assembly.friction.fixel_mu == 0.0
     if c is None:
         motion, _ = fall_down_motion(wm, tol, solves, backend)
@@ -574,11 +575,16 @@ def min_mu_to_hold(
         hi = float(known_upper)
     else:
         hi = 0.25
-        while not holds(hi):
+        if not holds(hi):
+            # A part that tips whatever the friction (a toppling stack) fails
+            # at every coefficient: one LP at the largest settles that.
             lo = hi
-            if hi >= MU_SEARCH_MAX:
+            if not holds(MU_SEARCH_MAX):
                 return None
-            hi = min(2.0 * hi, MU_SEARCH_MAX)
+            hi = 0.5
+            while not holds(hi):
+                lo = hi
+                hi = min(2.0 * hi, MU_SEARCH_MAX)
     while hi - lo > accuracy:
         mid = 0.5 * (lo + hi)
         if holds(mid):

@@ -210,10 +210,15 @@ def analyze(
                            motion=[], free=free, coupled_free=coupled, wrench=wm, solves=solves)
 
 
-def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None):
+def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None,
+                       *, interior: bool = False):
     """Force formulation; returns scaled forces and the relative residual.
 
     Returns ``(None, nan)`` when no compressive equilibrium exists.
+    ``interior`` solves the LP (large models) by HiGHS' interior-point
+    method first: on the friction-cone matrices of large stacks it decides
+    several times faster than the simplex, infeasible ones above all.  The
+    simplex runs when it does not decide.
     """
     n = wm.n_columns
     if not len(wm.g):
@@ -226,9 +231,16 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
     # models (and SciPy's fallback, which has no QP) solve the LP min sum(c):
     # any compressive equilibrium certifies the verdict.
     qp = lp.has_qp(backend) and n <= QP_MAX_POINTS
-    res = lp.solve(np.zeros(n) if qp else np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend,
-                   hessian_diag=np.ones(n) if qp else None)
-    solves.append(_stat("force", res))
+    res = None
+    if interior and not qp:
+        res = lp.solve(np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend, interior=True)
+        solves.append(_stat("force-ipm", res))
+        if not (res.ok or res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED):
+            res = None
+    if res is None:
+        res = lp.solve(np.zeros(n) if qp else np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend,
+                       hessian_diag=np.ones(n) if qp else None)
+        solves.append(_stat("force", res))
     if qp and res.status != lp.OPTIMAL and res.status not in lp.NO_FEASIBLE_POINT_IF_BOUNDED:
         # HiGHS' QP solver gave up or stopped at a limit: the LP answers the
         # same question (the verdict never waits on the least-squares nicety).
@@ -291,8 +303,18 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
     if nq == 0:
         return [], 0.0
     c, A, b, lo, hi = _motion_lp(wm, 1.0, 0.0, _spin_rows(wm, 2 * nq, True) if wm.spin_axes else None)
-    res = lp.solve(c, A_ub=A, b_ub=b, lb=lo, ub=hi, backend=backend)
-    solves.append(_stat("velocity", res))
+    res = None
+    if wm.frictional and wm.n_columns > QP_MAX_POINTS:
+        # A row per cone edge: HiGHS' interior-point method finds the energy
+        # rate about five times faster than the simplex on large stacks (the
+        # motion is cleaned below either way).
+        res = lp.solve(c, A_ub=A, b_ub=b, lb=lo, ub=hi, backend=backend, interior=True)
+        solves.append(_stat("velocity-ipm", res))
+        if not res.ok:
+            res = None
+    if res is None:
+        res = lp.solve(c, A_ub=A, b_ub=b, lb=lo, ub=hi, backend=backend)
+        solves.append(_stat("velocity", res))
     if res.limited and not res.ok:
         raise SolverError(f"the velocity LP stopped at its limit of {res.size.get('time_limit', 0):.3g} s "
                           "before it found the fall-down motion; give more with --time-limit")
@@ -306,7 +328,11 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
     # Least squares where HiGHS' QP is at hand: the steepest feasible descent,
     # independent of the world axes (a small energy rate keeps the box
     # bounds inactive); else least L1 (the LP).
-    qp = lp.has_qp(backend) and nq <= 6 * QP_MAX_POINTS
+    # With friction the QP's rows are the cone edges (k per point): from
+    # QP_MAX_POINTS columns on it rarely ends before its limit, so the
+    # least-L1 LP cleans the motion instead.
+    qp = (lp.has_qp(backend) and nq <= 6 * QP_MAX_POINTS
+          and not (wm.frictional and wm.n_columns > QP_MAX_POINTS))
     row = sp.csr_matrix(np.concatenate([-wm.g, wm.g])[None, :])
     extra_b = np.array([(tol.motion_keep_qp if qp else tol.motion_keep_lp) * best])
     if wm.spin_axes:

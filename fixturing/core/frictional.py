@@ -105,6 +105,9 @@ class FrictionOutcome:
         assembly (to ``Tolerances.mu_accuracy``); 0 when it holds without friction;
         ``None`` when no coefficient up to :data:`MU_SEARCH_MAX` does (it
         tips or lifts off) or when it was not computed.
+    min_mu_undecided : bool
+        A solve of the search for it did not decide (a warning says so):
+        ``min_mu_to_hold`` is then None and unknown, not "none holds".
     held_by_friction : dict
         Part index -> number of its loaded contacts with friction, for parts
         that stand only because of friction.
@@ -117,6 +120,7 @@ class FrictionOutcome:
     tangential: np.ndarray | None = None
     utilisation: np.ndarray | None = None
     min_mu_to_hold: float | None = None
+    min_mu_undecided: bool = False
     held_by_friction: dict = field(default_factory=dict)
     states: list[ContactState] = field(default_factory=list)
 
@@ -225,8 +229,8 @@ def analyze_with_friction(
             raise SolverError("force LP is infeasible but no fall-down motion was found")
         outcome.states = contact_states(assembly, contacts, motion, tol.slip_speed)
         if min_mu:
-            outcome.min_mu_to_hold = min_mu_to_hold(
-                assembly, contacts, tol, solves, backend,
+            outcome.min_mu_to_hold = _min_mu_or_none(
+                outcome, assembly, contacts, tol, solves, backend,
                 fails_without=holds_without is False and fixels_plain)
         return StabilityResult(verdict=UNSTABLE, forces=None, residual=float("nan"), motion=motion,
                                free=[], coupled_free=[], wrench=wm, solves=solves, friction=outcome)
@@ -252,10 +256,10 @@ def analyze_with_friction(
         upper = float(coef[varies].max()) if varies.any() else None
         fails = holds_without is False and fixels_plain
         if upper is not None and np.allclose(frozen[~varies], coef[~varies]):
-            outcome.min_mu_to_hold = min_mu_to_hold(assembly, contacts, tol, solves, backend,
+            outcome.min_mu_to_hold = _min_mu_or_none(outcome, assembly, contacts, tol, solves, backend,
                                                     known_upper=upper, fails_without=fails)
         else:
-            outcome.min_mu_to_hold = min_mu_to_hold(assembly, contacts, tol, solves, backend,
+            outcome.min_mu_to_hold = _min_mu_or_none(outcome, assembly, contacts, tol, solves, backend,
                                                     fails_without=fails)
     normal = np.bincount(wm.column_point, weights=c, minlength=wm.n_points) * wm.force_scale
     return StabilityResult(verdict=verdict, forces=normal, residual=residual, motion=[], free=free,
@@ -480,9 +484,21 @@ def held_by_friction(assembly: Assembly, contacts: list[Contact], wm: WrenchMode
 
 
 def _feasible(W: sp.csc_matrix, g: np.ndarray, tol: Tolerances, solves: list, backend) -> bool:
-    res = lp.solve(np.ones(W.shape[1]), A_eq=W, b_eq=-g, backend=backend)
-    solves.append({"lp": "min-mu", "status": res.status, "solver": res.solver,
-                   "seconds": res.seconds, "iterations": res.iterations, **res.size})
+    from .stability import QP_MAX_POINTS
+
+    res = None
+    if W.shape[1] > QP_MAX_POINTS:
+        # Large cone matrices: the interior-point method first (as for the
+        # force LP), the simplex when it does not decide.
+        res = lp.solve(np.ones(W.shape[1]), A_eq=W, b_eq=-g, backend=backend, interior=True)
+        solves.append({"lp": "min-mu-ipm", "status": res.status, "solver": res.solver,
+                       "seconds": res.seconds, "iterations": res.iterations, **res.size})
+        if not (res.ok or res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED):
+            res = None
+    if res is None:
+        res = lp.solve(np.ones(W.shape[1]), A_eq=W, b_eq=-g, backend=backend)
+        solves.append({"lp": "min-mu", "status": res.status, "solver": res.solver,
+                       "seconds": res.seconds, "iterations": res.iterations, **res.size})
     if res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED:  # costs >= 0 on forces >= 0
         return False
     if not res.ok:
@@ -506,6 +522,22 @@ def frozen_coefficients(assembly: Assembly, contacts: list[Contact]) -> np.ndarr
         elif assembly.parts[c.a].friction == 0.0 or assembly.parts[c.b].friction == 0.0:
             out[i] = 0.0
     return out
+
+
+def _min_mu_or_none(outcome: "FrictionOutcome", assembly: Assembly, contacts: list[Contact],
+                    tol: Tolerances, solves: list, backend, **kw) -> float | None:
+    """:func:`min_mu_to_hold`, or None (marked undecided) when a solve does not decide.
+
+    The smallest coefficient is a figure for the report; the verdict never
+    waits on it.  :func:`fixturing.core.stability.solve_warnings` words the
+    solve record as a warning.
+    """
+    try:
+        return min_mu_to_hold(assembly, contacts, tol, solves, backend, **kw)
+    except SolverError as exc:
+        solves.append({"lp": "min-mu-undecided", "status": "error", "detail": str(exc), "seconds": 0.0})
+        outcome.min_mu_undecided = True
+        return None
 
 
 def min_mu_to_hold(

@@ -122,7 +122,7 @@ class AnalysisResult:
                             f"contact{'s' if n != 1 else ''}")
         if fr.min_mu_to_hold is not None and fr.min_mu_to_hold > 0:
             bits.append(f"holds with a coefficient of friction of at least {fr.min_mu_to_hold:.4g}")
-        elif fr.min_mu_to_hold is None and self.verdict == UNSTABLE:
+        elif fr.min_mu_to_hold is None and self.verdict == UNSTABLE and not fr.min_mu_undecided:
             bits.append("no coefficient of friction holds it (it tips or lifts off)")
         return "; ".join(bits)
 

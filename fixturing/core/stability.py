@@ -155,6 +155,9 @@ def solve_warnings(solves: list[dict]) -> list[str]:
                        f"{s.get('variables', 0)} variables) ended with status {s.get('status')} after "
                        f"{s.get('seconds', 0):.3g} s (limit {s.get('time_limit', 0):.3g} s); the motion "
                        "shown is the first LP's: it lowers the weight but may include needless motion")
+        if s.get("lp") == "min-mu-undecided":
+            out.append("the smallest coefficient of friction that would hold was not found "
+                       f"({s.get('detail')}); the verdict does not depend on it")
     return out
 
 

@@ -96,6 +96,7 @@ def analysis_dict(res: AnalysisResult) -> dict:
         "tolerance": _r(res.tolerances.as_dict()),
         "friction": _friction_settings(asm),
         "min_mu_to_hold": _r(fr.min_mu_to_hold, 9) if fr is not None else None,
+        "min_mu_undecided": bool(fr.min_mu_undecided) if fr is not None else False,
         "held_by_friction": ({parts[p].name: n for p, n in fr.held_by_friction.items()}
                              if fr is not None else {}),
         "failure": _failure(res) if fr is not None and st.motion else None,

@@ -388,3 +388,24 @@ def test_high_coefficient_warns():
     assert not any("default coefficient" in w for w in r.warnings)
     r = run([floor, box], mu=3.0)
     assert any("default coefficient of friction is 3" in w for w in r.warnings)
+
+
+def test_undecided_smallest_coefficient_is_a_warning_not_a_failed_analysis(monkeypatch):
+    """The smallest holding coefficient is a report figure: a solve that does not decide it
+    leaves it unknown, with a warning, and the verdict stands."""
+    from fixturing.core import frictional
+    from fixturing.core.errors import SolverError
+
+    def undecided(*args, **kw):
+        raise SolverError("friction LP ended with status error (Not Set)")
+
+    monkeypatch.setattr(frictional, "min_mu_to_hold", undecided)
+    thr = math.tan(math.radians(30.0))
+    _, ramp, box = incline(30.0)
+    low = run([ramp, box], mu=0.8 * thr)
+    assert low.verdict == "unstable"
+    assert low.stability.friction.min_mu_to_hold is None
+    assert low.stability.friction.min_mu_undecided
+    assert "no coefficient of friction holds it" not in low.summary()
+    assert any("smallest coefficient of friction that would hold was not found" in w
+               and "Not Set" in w for w in low.warnings)

@@ -158,8 +158,12 @@ def _run_as(nobody, folder: Path, block_file: Path) -> None:
         os.setuid(nobody.pw_uid)
 
     env = dict(os.environ, HOME=str(home))
-    probe = subprocess.run([sys.executable, "-c", "import fixturing, FreeCAD"], cwd=ROOT, env=env,
-                           capture_output=True, text=True, preexec_fn=demote, timeout=300)
+    try:
+        probe = subprocess.run([sys.executable, "-c", "import fixturing, FreeCAD"], cwd=ROOT,
+                               env=env, capture_output=True, text=True, preexec_fn=demote,
+                               timeout=300)
+    except PermissionError as exc:  # the checkout or its venv lies in a folder only root enters
+        pytest.skip(f"the unprivileged user cannot run this checkout's Python: {exc}")
     if probe.returncode != 0:
         pytest.skip(f"the unprivileged user cannot run this checkout: {probe.stderr.strip()[-200:]}")
     proc = subprocess.run([sys.executable, "-m", "fixturing", "analyze", str(secret)], cwd=ROOT,

@@ -84,8 +84,8 @@ class FixtureQuality:
         for pq in self.parts:
             p = assembly.parts[pq.part]
             sm = self.margins.support_mm.get(pq.part)
-            txt = (f"{pq.closure.sentence(p.label or p.name)}; epsilon L1 {pq.eps_l1.value:.4g}, "
-                   f"Linf {pq.eps_linf.value:.4g} (L = {pq.length:.4g} mm)")
+            txt = (f"{pq.closure.sentence(p.label or p.name)}; epsilon L1 {_eps(pq.eps_l1)}, "
+                   f"Linf {_eps(pq.eps_linf)} (L = {pq.length:.4g} mm)")
             if sm is not None and sm == 0:
                 txt += "; centre of mass on the edge of the support polygon"
             elif sm is not None:
@@ -193,3 +193,11 @@ def assembly_closure(assembly: Assembly, contacts: list[Contact], mu=0.0, *, edg
     if int(np.sum(s > RANK_TOL * max(float(s.max()), 1.0))) < 6 * n:
         return False
     return positive_span_margin(G, backend) > MARGIN_TOL
+
+
+def _eps(e) -> str:
+    """An epsilon value in words: the number, or why there is none (its note)."""
+    if math.isfinite(e.value):
+        return f"{e.value:.4g}"
+    note = e.note or "no value"
+    return note if note.startswith("not computed") else f"not computed ({note})"

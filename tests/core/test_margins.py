@@ -95,5 +95,12 @@ def test_fixture_quality_of_a_box_held_by_seven_fixels_and_joint_closure():
     q2 = fixture_quality(asm, cts + fx[:4])
     assert not q2.parts[0].closure.closed and q2.assembly_closed is False
     assert "slide along +Z" in q2.parts[0].closure.free
+    # More than 12 contact points: the L-infinity epsilon is not computed, and the
+    # summary says why instead of printing "nan".
+    extra = [Contact(1, -1, np.array([p], float) + 1.0, np.array(n, float), "fixel") for p, n in spec[:4]]
+    q3 = fixture_quality(asm, cts + fx + extra)
+    assert not np.isfinite(q3.parts[0].eps_linf.value)
+    (line,) = [ln for ln in q3.summary_lines(asm) if ln.startswith("Box")]
+    assert "Linf not computed for more than 12 contact points" in line and "nan" not in line
     d = q2.as_dict(asm)
     assert d["parts"]["Box"]["closure"] is False and d["assembly_closure"] is False

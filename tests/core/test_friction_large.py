@@ -15,7 +15,7 @@ import pytest
 
 from fixturing.core import stability
 from fixturing.core.friction import FrictionSettings
-from fixturing.core.frictional import locked_parts, spread_forces, zero_work_with_forces
+from fixturing.core.frictional import even_forces, locked_parts, spread_forces, zero_work_with_forces
 from fixturing.core.model import Assembly
 from fixturing.core.pipeline import run_analysis
 from fixturing.core.polyhedron import box_part
@@ -83,7 +83,10 @@ def test_locked_parts_and_restricted_zero_work_match_the_full_lp():
     tol = Tolerances()
     contacts = run_analysis(Assembly(parts), require_fixed=True).contacts
     wm = build_friction_wrench(asm, contacts)
-    c = spread_forces(wm, equilibrium_forces(build_wrench(asm, contacts), tol, [])[0])
+    # The frictionless forces spread over each contact's points, as the large-model path
+    # does: an LP vertex (SciPy's backend has no QP) may load only two of B0's points.
+    c0 = equilibrium_forces(build_wrench(asm, contacts), tol, [])[0]
+    c = spread_forces(wm, even_forces(contacts, c0))
     assert locked_parts(contacts, wm, c, tol) == {1}
     solves: list = []
     assert zero_work_with_forces(asm, contacts, wm, c, tol, solves) == zero_work_parts(wm, tol, []) == [2]

@@ -109,9 +109,12 @@ def face_of(doc, entry: str):
         raise InputError(f"load face {entry!r}: {face!r} is not a face (FaceN)")
     try:
         shape = obj.getSubObject(rest)
+        # FreeCAD 1.0 returns a null shape for a face that does not exist,
+        # whose ShapeType raises instead of reading "".
+        kind = "" if shape is None or shape.isNull() else shape.ShapeType
     except Exception:  # noqa: BLE001 - reported below
-        shape = None
-    if shape is None or getattr(shape, "ShapeType", "") != "Face":
+        shape, kind = None, ""
+    if kind != "Face":
         raise InputError(f"load face {entry!r}: {obj.Label} has no face {rest!r}")
     key = f"{obj.Name}.{path}" if path else obj.Name
     return obj, key, face, shape

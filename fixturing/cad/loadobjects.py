@@ -20,7 +20,7 @@ from typing import Any, Sequence
 import FreeCAD as App
 
 from ..core.errors import InputError
-from .objects import _Proxy, arrow_shape, quantity, value_in
+from .objects import _Proxy, add_properties, arrow_shape, quantity, value_in
 
 #: ``Role`` of the group that holds the loads.
 LOADS_ROLE = "FixturingLoads"
@@ -35,17 +35,16 @@ class LoadProxy(_Proxy):
 
     def __init__(self, obj):
         super().__init__(obj)
-        add = obj.addProperty
-        add("App::PropertyString", "LoadRole", "Load", "Marks a process load of the workbench")
-        add("App::PropertyLink", "Part", "Load", "The object the load acts on")
-        add("App::PropertyString", "PartName", "Load",
-            "The part (object name, or selection path through links)")
-        add("App::PropertyString", "Face", "Load", "Face the load is applied to (FaceN)")
-        add("App::PropertyVector", "Point", "Load", "Point of application (mm)")
-        add("App::PropertyVector", "Direction", "Load", "Direction of the force")
-        add("App::PropertyForce", "Magnitude", "Load", "Magnitude of the force")
-        add("App::PropertyVector", "Moment", "Load", "Moment about the point (N mm)")
-        add("App::PropertyLength", "ArrowLength", "Load", "Drawn arrow length")
+        add_properties(obj, "Load", (
+            ("App::PropertyString", "LoadRole", "Marks a process load of the workbench"),
+            ("App::PropertyLink", "Part", "The object the load acts on"),
+            ("App::PropertyString", "PartName", "The part (object name, or selection path through links)"),
+            ("App::PropertyString", "Face", "Face the load is applied to (FaceN)"),
+            ("App::PropertyVector", "Point", "Point of application (mm)"),
+            ("App::PropertyVector", "Direction", "Direction of the force"),
+            ("App::PropertyForce", "Magnitude", "Magnitude of the force"),
+            ("App::PropertyVector", "Moment", "Moment about the point (N mm)"),
+            ("App::PropertyLength", "ArrowLength", "Drawn arrow length")))
         obj.LoadRole = LOAD_ROLE
         obj.setEditorMode("LoadRole", 2)
 

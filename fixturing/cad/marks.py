@@ -89,6 +89,7 @@ def number(value: Any, unit: str, obj: Any, prop: str) -> float:
     Returns
     -------
     float
+        The value in ``unit``.
 
     Raises
     ------
@@ -230,6 +231,7 @@ def check_density(density: float) -> float:
     Returns
     -------
     float
+        The density, kg/m^3.
 
     Raises
     ------
@@ -331,13 +333,8 @@ def fixed_flags(records: list[SolidRecord], doc: Any | None = None,
 
     Parameters
     ----------
-    records : list of SolidRecord
-    doc : App.Document, optional
-        The document, for its grounded joints (None for shape files).
-    fixed_names : sequence of str
-        Extra fixed parts, by part name, object Name or Label.  A name of
-        an object in the tree fixes what that object shows; a name found
-        only behind links (a hidden original) fixes every copy.
+    records, doc, fixed_names
+        As for :func:`fixed_reasons`, whose reasons these flags are.
 
     Returns
     -------
@@ -346,7 +343,7 @@ def fixed_flags(records: list[SolidRecord], doc: Any | None = None,
     Raises
     ------
     InputError
-        For a name that selects no record, listing the names available.
+        As :func:`fixed_reasons` does.
     """
     return [bool(r) for r in fixed_reasons(records, doc, fixed_names)]
 
@@ -379,7 +376,9 @@ def fixed_reasons(records: list[SolidRecord], doc: Any | None = None,
     doc : App.Document, optional
         The document, for its grounded joints (None for shape files).
     fixed_names : sequence of str
-        Extra fixed parts (see :func:`fixed_flags`).
+        Extra fixed parts, by part name, object Name or Label.  A name of
+        an object in the tree fixes what that object shows; a name found
+        only behind links (a hidden original) fixes every copy.
 
     Returns
     -------
@@ -532,7 +531,7 @@ def read_marks(records: list[SolidRecord], doc: Any | None, fixed_names: Sequenc
     doc : App.Document or None
         The document (grounded joints); None for shape files.
     fixed_names : sequence of str
-        Extra fixed parts (see :func:`fixed_flags`).
+        Extra fixed parts (see :func:`fixed_reasons`).
     density : float
         Default density, kg/m^3 (validated here).
 

@@ -127,6 +127,28 @@ def arrow_shape(start: App.Vector, vector: App.Vector, radius: float) -> Part.Sh
     return shaft.fuse(cone)
 
 
+def add_properties(obj, group: str, properties, read_only=(), missing_only: bool = False) -> None:
+    """Add properties to a document object, in the order given.
+
+    Parameters
+    ----------
+    obj : App.DocumentObject
+    group : str
+        The property group (the editor's section) of all of them.
+    properties : sequence of (str, str, str)
+        ``(type, name, tooltip)``, e.g. ``("App::PropertyForce", "Force", "Force in the gravity case")``.
+    read_only : sequence of str
+        Names shown read-only in the property editor (editor mode 1).
+    missing_only : bool
+        Skip the names the object has already (results of older documents).
+    """
+    for kind, name, tip in properties:
+        if not (missing_only and name in obj.PropertiesList):
+            obj.addProperty(kind, name, group, tip)
+    for name in read_only:
+        obj.setEditorMode(name, 1)
+
+
 class _Proxy:
     """Common serialisation for the proxies (FreeCAD 0.20 and 1.x)."""
 
@@ -165,15 +187,15 @@ class FixtureProxy(_Proxy):
 
     def __init__(self, obj):
         super().__init__(obj)
-        add = obj.addProperty
-        add("App::PropertyString", "Role", "Fixturing", "Marks the workbench's result group")
-        add("App::PropertyString", "Mode", "Fixturing", "Synthesis mode")
-        add("App::PropertyString", "VerdictBefore", "Fixturing", "Stability without the fixture")
-        add("App::PropertyString", "VerdictAfter", "Fixturing", "Stability with the fixture")
-        add("App::PropertyString", "Summary", "Fixturing", "The result in words")
-        add("App::PropertyBool", "Verified", "Fixturing", "The fixture passed verification")
-        add("App::PropertyForce", "TotalForce", "Fixturing", "Sum of fixel forces, gravity case")
-        add("App::PropertyLength", "GapTolerance", "Fixturing", "Contact gap tolerance used")
+        add_properties(obj, "Fixturing", (
+            ("App::PropertyString", "Role", "Marks the workbench's result group"),
+            ("App::PropertyString", "Mode", "Synthesis mode"),
+            ("App::PropertyString", "VerdictBefore", "Stability without the fixture"),
+            ("App::PropertyString", "VerdictAfter", "Stability with the fixture"),
+            ("App::PropertyString", "Summary", "The result in words"),
+            ("App::PropertyBool", "Verified", "The fixture passed verification"),
+            ("App::PropertyForce", "TotalForce", "Sum of fixel forces, gravity case"),
+            ("App::PropertyLength", "GapTolerance", "Contact gap tolerance used")))
         obj.Role = RESULT_ROLE
 
     def execute(self, obj):
@@ -188,19 +210,17 @@ class FixelProxy(_Proxy):
 
     def __init__(self, obj):
         super().__init__(obj)
-        add = obj.addProperty
-        add("App::PropertyLink", "Part", "Fixel", "The part the fixel touches")
-        add("App::PropertyString", "PartName", "Fixel", "Part name in the analysis")
-        add("App::PropertyString", "SubPath", "Fixel", "Selection path of the part")
-        add("App::PropertyString", "Face", "Fixel", "Face of the part (FaceN)")
-        add("App::PropertyVector", "Point", "Fixel", "Contact point (mm)")
-        add("App::PropertyVector", "Normal", "Fixel", "Force direction, into the part")
-        add("App::PropertyForce", "Force", "Fixel", "Force in the gravity case")
-        add("App::PropertyLength", "PinLength", "Fixel", "Drawn pin length")
-        add("App::PropertyLength", "PinRadius", "Fixel", "Drawn pin radius")
-        obj.setEditorMode("Point", 1)
-        obj.setEditorMode("Normal", 1)
-        obj.setEditorMode("Force", 1)
+        add_properties(obj, "Fixel", (
+            ("App::PropertyLink", "Part", "The part the fixel touches"),
+            ("App::PropertyString", "PartName", "Part name in the analysis"),
+            ("App::PropertyString", "SubPath", "Selection path of the part"),
+            ("App::PropertyString", "Face", "Face of the part (FaceN)"),
+            ("App::PropertyVector", "Point", "Contact point (mm)"),
+            ("App::PropertyVector", "Normal", "Force direction, into the part"),
+            ("App::PropertyForce", "Force", "Force in the gravity case"),
+            ("App::PropertyLength", "PinLength", "Drawn pin length"),
+            ("App::PropertyLength", "PinRadius", "Drawn pin radius")),
+            read_only=("Point", "Normal", "Force"))
 
     def execute(self, obj):
         """Build the pin from the stored point and normal."""
@@ -215,14 +235,14 @@ class MotionArrowProxy(_Proxy):
 
     def __init__(self, obj):
         super().__init__(obj)
-        add = obj.addProperty
-        add("App::PropertyLink", "Part", "Motion", "The moving part")
-        add("App::PropertyString", "PartName", "Motion", "Part name in the analysis")
-        add("App::PropertyVector", "Start", "Motion", "Centre of mass (mm)")
-        add("App::PropertyVector", "Velocity", "Motion", "Direction of the fall (normalised)")
-        add("App::PropertyVector", "AngularVelocity", "Motion", "Rotation rate (rad per unit time)")
-        add("App::PropertyLength", "ArrowLength", "Motion", "Drawn length")
-        add("App::PropertyLength", "ArrowRadius", "Motion", "Drawn radius")
+        add_properties(obj, "Motion", (
+            ("App::PropertyLink", "Part", "The moving part"),
+            ("App::PropertyString", "PartName", "Part name in the analysis"),
+            ("App::PropertyVector", "Start", "Centre of mass (mm)"),
+            ("App::PropertyVector", "Velocity", "Direction of the fall (normalised)"),
+            ("App::PropertyVector", "AngularVelocity", "Rotation rate (rad per unit time)"),
+            ("App::PropertyLength", "ArrowLength", "Drawn length"),
+            ("App::PropertyLength", "ArrowRadius", "Drawn radius")))
 
     def execute(self, obj):
         """Build the arrow from the stored start and direction."""
@@ -235,20 +255,14 @@ class MotionArrowProxy(_Proxy):
 
 def add_friction_properties(obj) -> None:
     """Give a fixel the friction properties of a result with friction."""
-    add = obj.addProperty
-    if "Friction" not in obj.PropertiesList:
-        add("App::PropertyFloat", "Friction", "Fixel", "Coefficient of friction at the tip")
-    if "NormalForce" not in obj.PropertiesList:
-        add("App::PropertyForce", "NormalForce", "Fixel",
-            "Normal force of the equilibrium the utilisation is taken from (the synthesis' "
-            "gravity case: Force)")
-    if "TangentialForce" not in obj.PropertiesList:
-        add("App::PropertyForce", "TangentialForce", "Fixel", "Tangential force in that equilibrium")
-    if "Utilisation" not in obj.PropertiesList:
-        add("App::PropertyFloat", "Utilisation", "Fixel",
-            "Friction utilisation |f_t| / (mu f_n): 1 is about to slip")
-    for name in ("Friction", "NormalForce", "TangentialForce", "Utilisation"):
-        obj.setEditorMode(name, 1)
+    add_properties(obj, "Fixel", (
+        ("App::PropertyFloat", "Friction", "Coefficient of friction at the tip"),
+        ("App::PropertyForce", "NormalForce",
+         "Normal force of the equilibrium the utilisation is taken from (the synthesis' "
+         "gravity case: Force)"),
+        ("App::PropertyForce", "TangentialForce", "Tangential force in that equilibrium"),
+        ("App::PropertyFloat", "Utilisation", "Friction utilisation |f_t| / (mu f_n): 1 is about to slip")),
+        read_only=("Friction", "NormalForce", "TangentialForce", "Utilisation"), missing_only=True)
 
 
 class ContactMarkerProxy(_Proxy):
@@ -258,19 +272,18 @@ class ContactMarkerProxy(_Proxy):
 
     def __init__(self, obj):
         super().__init__(obj)
-        add = obj.addProperty
-        add("App::PropertyString", "PartA", "Contact", "Part the force acts on")
-        add("App::PropertyString", "PartB", "Contact", "The other part")
-        add("App::PropertyVector", "Point", "Contact", "Centre of the contact points (mm)")
-        add("App::PropertyVector", "Normal", "Contact", "Contact normal, into PartA")
-        add("App::PropertyFloat", "Friction", "Contact", "Coefficient of friction")
-        add("App::PropertyForce", "NormalForce", "Contact", "Normal force in the gravity case")
-        add("App::PropertyForce", "TangentialForce", "Contact", "Tangential force in the gravity case")
-        add("App::PropertyFloat", "Utilisation", "Contact",
-            "Friction utilisation |f_t| / (mu f_n) of the most used point: 1 is about to slip")
-        add("App::PropertyLength", "MarkerRadius", "Contact", "Drawn radius")
-        for name in ("Point", "Normal", "Friction", "NormalForce", "TangentialForce", "Utilisation"):
-            obj.setEditorMode(name, 1)
+        add_properties(obj, "Contact", (
+            ("App::PropertyString", "PartA", "Part the force acts on"),
+            ("App::PropertyString", "PartB", "The other part"),
+            ("App::PropertyVector", "Point", "Centre of the contact points (mm)"),
+            ("App::PropertyVector", "Normal", "Contact normal, into PartA"),
+            ("App::PropertyFloat", "Friction", "Coefficient of friction"),
+            ("App::PropertyForce", "NormalForce", "Normal force in the gravity case"),
+            ("App::PropertyForce", "TangentialForce", "Tangential force in the gravity case"),
+            ("App::PropertyFloat", "Utilisation",
+             "Friction utilisation |f_t| / (mu f_n) of the most used point: 1 is about to slip"),
+            ("App::PropertyLength", "MarkerRadius", "Drawn radius")),
+            read_only=("Point", "Normal", "Friction", "NormalForce", "TangentialForce", "Utilisation"))
 
     def execute(self, obj):
         """A ball at the contact's centre."""

@@ -52,6 +52,17 @@ FORCE_COST = 1e-3
 RESTS_COS = 0.5
 #: Above this many parts the carried loads are not computed (one bound for all).
 MAX_PARTS_FOR_LOADS = 4000
+#: Rounds of the LP relaxation that look for violated motion cuts (0: none).
+CUT_ROUNDS = 30
+#: Each relaxation round closes the units of least z up to these sums of z.
+RELAX_SHARES = (0.95, 0.5, 0.2)
+#: Each relaxation round also looks for falling motions that the units of
+#: large ``z`` block little, with these multiples of ``z`` as weights.
+WEIGHT_SCALES = (1.0, 10.0)
+#: Share of the MIP's time the cut rounds may use.
+CUT_SHARE = 0.4
+#: Random non-level functionals tried per relaxation round.
+RELAX_DIRECTIONS = 4
 
 
 @dataclass
@@ -86,6 +97,11 @@ class FewestModel:
     n_contact: int
     unit_cols: list = field(default_factory=list)
     unit_of_col: np.ndarray = field(default=None)
+    #: Columns of every corner of every unit's region (a sample: its own
+    #: column), in the scaled rows of ``A_eq``; None with friction.
+    vertex_cols: sp.csc_matrix | None = None
+    #: The unit of each column of :attr:`vertex_cols`.
+    vertex_unit: np.ndarray | None = None
 
     def __post_init__(self):
         self.unit_of_col = np.full(len(self.c), -1, dtype=np.int64)
@@ -146,10 +162,37 @@ def unit_model(prob, c, A_eq, A_ub, b_ub, lo, hi, g, base, nr, sbase, ns) -> Few
                  for k in range(nr)]
     unit_cols += [sbase + k * ke + np.arange(ke) for k in range(ns)]
     parts = [reg.part for reg in prob.regions] + [smp.part for smp in prob.samples]
-    return FewestModel(c=np.asarray(c, float), A_eq=sp.csc_matrix(A_eq), b_eq=-np.asarray(g, float),
+    A = sp.csc_matrix(A_eq)
+    V, owner = (None, None) if prob.mu > 0 else _vertex_columns(prob, A, base, nr, sbase, ns)
+    return FewestModel(c=np.asarray(c, float), A_eq=A, b_eq=-np.asarray(g, float),
                        A_ub=sp.csr_matrix(A_ub), b_ub=np.asarray(b_ub, float), lo=lo, hi=hi,
                        force_cols=force_cols, unit_part=np.array(parts, dtype=np.int64),
-                       n_contact=prob.wm.n_columns, unit_cols=unit_cols)
+                       n_contact=prob.wm.n_columns, unit_cols=unit_cols, vertex_cols=V, vertex_unit=owner)
+
+
+def _vertex_columns(prob, A: sp.csc_matrix, base: int, nr: int, sbase: int, ns: int):
+    """The fixel column at every corner of every region, and each sample's column.
+
+    A fixel at ``(s, t)`` in region ``k`` has the column
+    ``A[:, c_k] + (s / L) A[:, ds_k] + (t / L) A[:, dt_k]`` (the moment arm
+    is affine in the point), so over the region's convex polygon any linear
+    function of the column takes its extremes at the corners.
+    """
+    blocks, owner = [], []
+    if nr:
+        polys = [np.asarray(reg.polygon, float) for reg in prob.regions]
+        k = np.repeat(np.arange(nr), [len(p) for p in polys])
+        st = np.vstack(polys) / prob.L
+        V = (A[:, base + k] + A[:, base + nr + k] @ sp.diags(st[:, 0])
+             + A[:, base + 2 * nr + k] @ sp.diags(st[:, 1]))
+        blocks.append(V)
+        owner.append(k)
+    if ns:
+        blocks.append(A[:, sbase + np.arange(ns)])
+        owner.append(nr + np.arange(ns))
+    if not blocks:
+        return sp.csc_matrix((A.shape[0], 0)), np.zeros(0, np.int64)
+    return sp.hstack(blocks, format="csc"), np.concatenate(owner).astype(np.int64)
 
 
 def needy_parts(model: FewestModel, row_of_part: dict, backend, deadline: float | None = None) -> list[int]:
@@ -369,28 +412,8 @@ class MIPOutcome:
         return float(min(1.0, max(0.0, (objective - self.lower) / objective)))
 
 
-def solve_fewest(model: FewestModel, heur: Heuristic, bounds: np.ndarray, needy: list[int],
-                 tie_break_cols: np.ndarray, time_limit: float, backend) -> MIPOutcome:
-    """The MIP with per-unit bounds and cuts, started from the heuristic.
-
-    Parameters
-    ----------
-    model : FewestModel
-    heur : Heuristic
-    bounds : ndarray
-        Per-unit force bounds.
-    needy : list of int
-        Parts that need a fixel of their own.
-    tie_break_cols : ndarray
-        Columns of the tie-break variables (their cost is kept).
-    time_limit : float
-        Seconds for the MIP.
-    backend : str or None
-
-    Returns
-    -------
-    MIPOutcome
-    """
+def _mip_matrices(model: FewestModel, bounds: np.ndarray, cut_sets: list, tie_break_cols: np.ndarray) -> dict:
+    """The MIP's arrays: LP columns then one binary per unit; link rows and cover rows."""
     n = len(model.c)
     m = model.n_units
     # Rows: force of unit k - U_k z_k <= 0.
@@ -400,10 +423,10 @@ def solve_fewest(model: FewestModel, heur: Heuristic, bounds: np.ndarray, needy:
     rows.append(np.arange(m)); cols.append(n + np.arange(m)); vals.append(-bounds)
     link = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                          shape=(m, n + m))
-    # Cuts: -sum z over the units of a needy part <= -1.
-    cut_rows = [np.full(int(np.sum(model.unit_part == p)), i) for i, p in enumerate(needy)]
-    cut_cols = [n + np.flatnonzero(model.unit_part == p) for p in needy]
-    n_cut = len(needy)
+    # Cover cuts: -sum z over a cut's units <= -1.
+    n_cut = len(cut_sets)
+    cut_rows = [np.full(len(u), i) for i, u in enumerate(cut_sets)]
+    cut_cols = [n + np.asarray(u, int) for u in cut_sets]
     cuts = sp.csr_matrix((-np.ones(sum(len(r) for r in cut_rows)),
                           (np.concatenate(cut_rows) if cut_rows else np.zeros(0, int),
                            np.concatenate(cut_cols) if cut_cols else np.zeros(0, int))),
@@ -419,16 +442,155 @@ def solve_fewest(model: FewestModel, heur: Heuristic, bounds: np.ndarray, needy:
     c[n:] = 1.0
     lo = np.r_[model.lo, np.zeros(m)]
     hi = np.r_[model.hi, np.ones(m)]
+    return {"c": c, "A_eq": A_eq, "b_eq": model.b_eq, "A_ub": A_ub, "b_ub": b_ub, "lb": lo, "ub": hi}
+
+
+def part_cut_sets(model: FewestModel, parts: list[int]) -> list[np.ndarray]:
+    """The cover rows of :func:`needy_parts`: every unit of each part."""
+    return [np.flatnonzero(model.unit_part == p) for p in parts]
+
+
+def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.ndarray,
+                    cut_sets: list, tie_break_cols: np.ndarray, deadline: float | None,
+                    backend=None, rounds: int | None = None) -> tuple[list[np.ndarray], dict]:
+    """Cover cuts from motions (:mod:`fixturing.core.motion_cuts`), found two ways.
+
+    1. For every unit ``u`` of the heuristic's answer: the motions left
+       free when every other unit of the answer may hold fixels anywhere.
+    2. Rounds of the MIP's LP relaxation with the cuts so far: the units
+       of least ``z`` are closed while their ``z`` sum to less than a share
+       (:data:`RELAX_SHARES`) of one; a motion that no other unit blocks
+       gives a cut the relaxed solution violates.
+
+    Parameters
+    ----------
+    model : FewestModel
+    separator : motion_cuts.MotionSeparator
+    heur : Heuristic
+    bounds : ndarray
+        Per-unit force bounds.
+    cut_sets : list of ndarray
+        Cuts already known (kept first in the result).
+    tie_break_cols : ndarray
+    deadline : float or None
+        ``time.perf_counter()`` value after which no more LPs start.
+    backend : str or None
+    rounds : int, optional
+        Relaxation rounds (default :data:`CUT_ROUNDS`).
+
+    Returns
+    -------
+    (list of ndarray, dict)
+        All cut sets (given ones first) and statistics: cuts of each kind,
+        the last relaxation's bound, the rounds run.
+    """
+    rounds = CUT_ROUNDS if rounds is None else rounds
+    pool = list(cut_sets)
+    keys = {np.asarray(u, np.int64).tobytes() for u in pool}
+    stats = {"motion_cuts": 0, "falls": 0, "rocks": 0, "relaxation_rounds": 0, "relaxation_bound": None}
+
+    def expired() -> bool:
+        return deadline is not None and time.perf_counter() >= deadline
+
+    def add(found) -> int:
+        new = 0
+        for cut in found:
+            if not len(cut.units):
+                continue  # nothing can block it: left to the MIP (infeasible) and verification
+            key = np.asarray(cut.units, np.int64).tobytes()
+            if key in keys:
+                continue
+            keys.add(key)
+            pool.append(np.asarray(cut.units, np.int64))
+            stats["motion_cuts"] += 1
+            stats[cut.kind] += 1
+            new += 1
+        return new
+
+    if rounds <= 0:
+        return pool, stats
+    rng = np.random.default_rng(7)
+    units = np.asarray(heur.units, int)
+    for u in units:
+        if expired():
+            break
+        add(separator.cuts(units[units != u], rng=rng))
+    for _ in range(rounds):
+        if expired():
+            break
+        arr = _mip_matrices(model, bounds, pool, tie_break_cols)
+        left = None if deadline is None else max(deadline - time.perf_counter(), budget.MIN_SOLVE_SECONDS)
+        res = lp.solve(arr["c"], A_eq=arr["A_eq"], b_eq=arr["b_eq"], A_ub=arr["A_ub"], b_ub=arr["b_ub"],
+                       lb=arr["lb"], ub=arr["ub"], time_limit=left, backend=backend)
+        if not res.ok or res.x is None:
+            break
+        stats["relaxation_rounds"] += 1
+        stats["relaxation_bound"] = float(res.objective)
+        z = np.maximum(res.x[len(model.c):], 0.0)
+        # Close the units of least z while their sum stays below a share of
+        # one: a motion that no open unit blocks gives a cut this solution
+        # violates (its units' z sum to less than that share).
+        order = np.argsort(z, kind="stable")
+        found = 0
+        for scale in WEIGHT_SCALES:
+            if expired():
+                break
+            found += add(separator.weighted_fall(scale * z))
+        for share in RELAX_SHARES:
+            if expired():
+                break
+            n_closed = int(np.searchsorted(np.cumsum(z[order]), share, side="left"))
+            found += add(separator.cuts(np.sort(order[n_closed:]), directions=RELAX_DIRECTIONS, rng=rng))
+        if not found:
+            break
+    return pool, stats
+
+
+def solve_fewest(model: FewestModel, heur: Heuristic, bounds: np.ndarray, needy: list,
+                 tie_break_cols: np.ndarray, time_limit: float, backend,
+                 cut_sets: list | None = None, lower: float | None = None) -> MIPOutcome:
+    """The MIP with per-unit bounds and cover cuts, started from the heuristic.
+
+    Parameters
+    ----------
+    model : FewestModel
+    heur : Heuristic
+    bounds : ndarray
+        Per-unit force bounds.
+    needy : list of int
+        Parts that need a fixel of their own.
+    tie_break_cols : ndarray
+        Columns of the tie-break variables (their cost is kept).
+    time_limit : float
+        Seconds for the MIP.
+    backend : str or None
+    cut_sets : list of ndarray, optional
+        Cover rows (unit sets), e.g. from :func:`motion_cut_pool`; when
+        given they replace the needy parts' rows (which they include).
+    lower : float, optional
+        A known lower bound (the LP relaxation with the same cuts), used
+        when HiGHS reports a weaker one.
+
+    Returns
+    -------
+    MIPOutcome
+    """
+    n = len(model.c)
+    m = model.n_units
+    sets = part_cut_sets(model, needy) if cut_sets is None else list(cut_sets)
+    arr = _mip_matrices(model, bounds, sets, tie_break_cols)
+    c = arr["c"]
     integrality = np.r_[np.zeros(n, int), np.ones(m, int)]
     start = np.r_[heur.x, np.zeros(m)]
     start[n + heur.units] = 1.0
-    res = lp.solve(c, A_eq=A_eq, b_eq=model.b_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
-                   integrality=integrality, time_limit=time_limit, backend=backend, start=start)
+    res = lp.solve(c, A_eq=arr["A_eq"], b_eq=arr["b_eq"], A_ub=arr["A_ub"], b_ub=arr["b_ub"],
+                   lb=arr["lb"], ub=arr["ub"], integrality=integrality, time_limit=time_limit,
+                   backend=backend, start=start)
     h_obj = float(c @ start)
-    lower = float(n_cut)
+    lower = max(float(len(needy)), float(lower or 0.0))
     if res.x is not None and np.isfinite(res.objective) and np.isfinite(res.mip_gap):
         lower = max(lower, res.objective * (1.0 - min(max(res.mip_gap, 0.0), 1.0)))
-    stats = {"cuts": n_cut, "start_fixels": int(len(heur.units)), "start_objective": h_obj,
+    stats = {"cuts": len(sets), "start_fixels": int(len(heur.units)), "start_objective": h_obj,
              "lower_bound": lower}
     if res.x is not None and float(c @ res.x) < h_obj - 1e-9:
         units = np.flatnonzero(res.x[n:] > 0.5)
@@ -442,7 +604,9 @@ __all__ = [
     "MIPOutcome",
     "carried_loads",
     "heuristic",
+    "motion_cut_pool",
     "needy_parts",
+    "part_cut_sets",
     "solve_fewest",
     "unit_bounds",
     "unit_model",

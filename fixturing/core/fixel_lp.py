@@ -344,9 +344,22 @@ def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: flo
 
     h_fixels = fixels_of(heur.x)
     h_obj = heur.objective
+    cut_sets, cut_stats = fewest.part_cut_sets(model, needy), {}
+    if limit > budget.MIN_SOLVE_SECONDS and model.vertex_cols is not None:
+        # Cover cuts from motions verification rejects: at most a share of the MIP's time.
+        from .motion_cuts import MotionSeparator
+
+        t_c = time.perf_counter()
+        gv = np.asarray(problem.assembly.gravity, float)
+        sep = MotionSeparator(model, prob.wm, gv, problem.tol, problem.backend)
+        cut_sets, cut_stats = fewest.motion_cut_pool(model, sep, heur, bounds, cut_sets, tie_cols,
+                                                     t_c + fewest.CUT_SHARE * limit, problem.backend)
+        cut_stats["cut_seconds"] = time.perf_counter() - t_c
+        limit = end - reserve - time.perf_counter()
     if limit > budget.MIN_SOLVE_SECONDS:
-        out = fewest.solve_fewest(model, heur, bounds, needy, tie_cols, limit, problem.backend)
-        solves.append({**_stat(name, out.result), **out.stats})
+        out = fewest.solve_fewest(model, heur, bounds, needy, tie_cols, limit, problem.backend,
+                                  cut_sets=cut_sets, lower=cut_stats.get("relaxation_bound"))
+        solves.append({**_stat(name, out.result), **out.stats, **cut_stats})
         lower, res = out.lower, out.result
         mip_fixels = None if out.x is None else fixels_of(out.x)
         mip_gap = out.gap(fewest.mip_objective(model, out.x, out.units)) if out.x is not None else 0.0

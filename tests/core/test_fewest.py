@@ -183,3 +183,58 @@ def test_joint_fewest_under_a_run_deadline_gets_only_the_time_left():
     joint = [s for s in syn.solves if s["lp"] == "fewest-joint"]
     assert all(s["time_limit"] < limit for s in joint)
     assert joint or "left no time" in syn.message
+
+
+def _verified_supports(asm, between, problem, prob, model, cols, subsets):
+    """The units that carry the fixels of every subset whose restricted LP gives a verified fixture."""
+    base, nr, sbase, ns = cols
+    thr = problem.tol.fixel_force
+    out = []
+    for units in subsets:
+        r = model.restricted(np.asarray(units, int), None, None)
+        if not (r.ok and r.x is not None):
+            continue
+        fixels = fixel_lp._merge_new(fixel_lp._extract(prob, r.x, base, nr, sbase, ns, thr), [], problem.tol)
+        fixels = fixel_lp.gravity_forces(problem, fixels, [])
+        if verify(asm, between, fixels, problem.candidates, problem.tol, problem.cases).ok:
+            out.append(model.support(r.x, thr))
+    return out
+
+
+def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration():
+    from itertools import combinations
+
+    from fixturing.core.motion_cuts import MotionSeparator
+
+    asm = _tower(3, step=4.0)
+    settings = SynthesisSettings(mode="gravity", fewest=True)
+    res, between, cand, problem = _problem(asm, settings)
+    assert res.verdict == "unstable"
+    prob, model, start, cols = _model(problem, settings)
+    thr = problem.tol.fixel_force
+    check = lambda x: fixel_lp._no_mechanism(problem, prob, x, *cols)
+    heur = fewest.heuristic(model, start.x, thr, None, None, check=check)
+    loads = fewest.carried_loads(asm, between, problem.gravity, prob.wm.row_of_part)
+    bounds = fewest.unit_bounds(model, loads, heur, 1e6)
+    sep = MotionSeparator(model, prob.wm, np.asarray(asm.gravity, float), problem.tol)
+    n, nr = len(model.c), cols[1]
+    tie = np.arange(n - 2 * nr, n)
+    pool, stats = fewest.motion_cut_pool(model, sep, heur, bounds, [], tie, None, None)
+    assert stats["motion_cuts"] == len(pool) > 0
+    # Every unit set of one or two units, and random ones of three to six.
+    rng = np.random.default_rng(3)
+    subsets = [c for k in (1, 2) for c in combinations(range(model.n_units), k)]
+    subsets += [rng.choice(model.n_units, k, replace=False) for k in rng.integers(3, 7, size=60)]
+    supports = _verified_supports(asm, between, problem, prob, model, cols, subsets)
+    assert supports, "no verified fixture among the enumerated unit sets"
+    for sup in supports:
+        for cut in pool:
+            assert np.intersect1d(sup, cut).size, (sup, cut)
+    # The cuts' relaxation never claims more fixels than the fewest verified
+    # fixture has (its objective adds a small force cost to the count).
+    assert np.ceil(stats["relaxation_bound"] - 0.01) <= min(len(s) for s in supports)
+    # ... while it is stronger than the relaxation without them.
+    arr = fewest._mip_matrices(model, bounds, [], tie)
+    plain = lp.solve(arr["c"], A_eq=arr["A_eq"], b_eq=arr["b_eq"], A_ub=arr["A_ub"], b_ub=arr["b_ub"],
+                     lb=arr["lb"], ub=arr["ub"])
+    assert plain.ok and stats["relaxation_bound"] > plain.objective + 0.1

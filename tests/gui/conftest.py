@@ -71,20 +71,18 @@ def _command(script: Path, log_file: Path) -> list[str]:
     return cmd
 
 
-@pytest.fixture(scope="session")
-def gui_run(tmp_path_factory):
-    """Run the driver in FreeCAD; returns (results dict, output text, tmp dir)."""
-    tmp = tmp_path_factory.mktemp("gui")
+def _linked_home(tmp: Path) -> Path:
+    """A new ``tmp/home`` whose FreeCAD user Mod folder links to the repository."""
     home = tmp / "home"
     home.mkdir()
     mod = _user_app_data(home) / "Mod"
     mod.mkdir(parents=True, exist_ok=True)
     (mod / "Fixturing").symlink_to(ROOT, target_is_directory=True)
-    cli_saved = tmp / "cli_saved.FCStd"
-    subprocess.run([sys.executable, "-m", "fixturing", "fixture", str(EXAMPLE), "--mode", "gravity",
-                    "--save", str(cli_saved)], cwd=str(ROOT), capture_output=True, timeout=300)
-    out_json = tmp / "driver.json"
-    log_file = tmp / "freecad.log"
+    return home
+
+
+def _script_env(home: Path, out_json: Path, tmp: Path) -> dict[str, str]:
+    """The environment of a driver script (the variables ``driver.py`` documents)."""
     env = dict(os.environ)
     env.update({
         "HOME": str(home),
@@ -93,11 +91,27 @@ def gui_run(tmp_path_factory):
         "FIXTURING_GUI_TMP": str(tmp),
         "FIXTURING_GUI_PATH": os.pathsep.join([str(ROOT)] + _venv_site()),
         "FIXTURING_EXAMPLE": str(EXAMPLE),
-        "FIXTURING_CLI_SAVED": str(cli_saved),
-        "PYTHONPATH": os.pathsep.join([str(ROOT)] + _venv_site()),
         "PYTHONDONTWRITEBYTECODE": "1",
     })
     env.pop("PYTHONHOME", None)
+    return env
+
+
+@pytest.fixture(scope="session")
+def gui_run(tmp_path_factory):
+    """Run the driver in FreeCAD; returns (results dict, output text, tmp dir)."""
+    tmp = tmp_path_factory.mktemp("gui")
+    home = _linked_home(tmp)
+    cli_saved = tmp / "cli_saved.FCStd"
+    subprocess.run([sys.executable, "-m", "fixturing", "fixture", str(EXAMPLE), "--mode", "gravity",
+                    "--save", str(cli_saved)], cwd=str(ROOT), capture_output=True, timeout=300)
+    out_json = tmp / "driver.json"
+    log_file = tmp / "freecad.log"
+    env = _script_env(home, out_json, tmp)
+    env.update({
+        "FIXTURING_CLI_SAVED": str(cli_saved),
+        "PYTHONPATH": os.pathsep.join([str(ROOT)] + _venv_site()),
+    })
     cmd = _command(HERE / "driver.py", log_file)
     t0 = time.monotonic()
     try:

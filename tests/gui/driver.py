@@ -20,11 +20,14 @@ Environment:
 import os
 import sys
 
-for _entry in reversed([p for p in os.environ.get("FIXTURING_GUI_PATH", "").split(os.pathsep) if p]):
-    if _entry in sys.path:
-        sys.path.remove(_entry)
-    sys.path.insert(0, _entry)
+# The helpers next to this file (script_steps.py); its folder is on the path only for that import.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import script_steps as shared  # noqa: E402
+del sys.path[0]
 
+shared.put_first_on_path("FIXTURING_GUI_PATH")
+
+import contextlib  # noqa: E402
 import json  # noqa: E402
 import time  # noqa: E402
 import traceback  # noqa: E402
@@ -39,36 +42,8 @@ EXAMPLE = os.environ["FIXTURING_EXAMPLE"]
 
 R = {"checks": {}, "failures": {}, "dialogs": [], "unexpected_dialogs": [], "macro": [],
      "info": {}, "timings": {}}
-
-
-def save():
-    with open(OUT + ".part", "w", encoding="utf-8") as handle:
-        json.dump(R, handle, indent=1, default=str)
-    os.replace(OUT + ".part", OUT)
-
-
-def wait(seconds):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        QtGui.QApplication.processEvents(QtCore.QEventLoop.AllEvents, 20)
-        time.sleep(0.01)
-
-
-def step(name):
-    """Decorator: run a step, record its returned dict or its failure."""
-
-    def wrap(func):
-        t0 = time.monotonic()
-        try:
-            value = func()
-            R["checks"][name] = value if value is not None else True
-        except Exception:  # noqa: BLE001 - recorded, the next steps still run
-            R["failures"][name] = traceback.format_exc().replace("Traceback", "TB")
-        R["timings"][name] = round(time.monotonic() - t0, 2)
-        save()
-        return func
-
-    return wrap
+RECORD = shared.Recorder(OUT, R)
+step, wait = RECORD.step, shared.wait
 
 
 # --------------------------------------------------------------------------- autopilot
@@ -135,6 +110,24 @@ def last_dialog():
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+@contextlib.contextmanager
+def opened_copy(path, doc, settle):
+    """Open the saved file ``path`` for a step; close it afterwards and make ``doc`` active again."""
+    copy = App.openDocument(path)
+    wait(settle)
+    try:
+        yield copy
+    finally:
+        App.closeDocument(copy.Name)
+        App.setActiveDocument(doc.Name)
+        Gui.setActiveDocument(doc.Name)
+
+
+def view_proxies(grp, pins):
+    """Class names of the view providers of a result group and its pins."""
+    return sorted({type(p.ViewObject.Proxy).__name__ for p in pins} | {type(grp.ViewObject.Proxy).__name__})
 
 
 def doc_state(doc):
@@ -548,26 +541,18 @@ def _():
     doc.saveCopy(path)
     pins = viewproviders.fixels_of(doc.Fixture)
     colours = {p.Name: tuple(p.ViewObject.ShapeColor[:3]) for p in pins}
-    copy = App.openDocument(path)
-    wait(0.3)
-    try:
+    with opened_copy(path, doc, 0.3) as copy:
         grp = copy.getObject("Fixture")
         copied = viewproviders.fixels_of(grp)
         # Colours are saved as 8-bit RGB: compare to within one step.
         same = all(max(abs(a - b) for a, b in zip(p.ViewObject.ShapeColor[:3], colours[p.Name]))
                    <= 1.0 / 255 + 1e-6 for p in copied)
-        proxies = sorted({type(p.ViewObject.Proxy).__name__ for p in copied}
-                         | {type(grp.ViewObject.Proxy).__name__})
         icon = grp.ViewObject.Proxy.getIcon()
         settings = copy.getObject("FixturingSettings")
-        return {"pins": len(copied), "same_colours": same, "proxies": proxies,
+        return {"pins": len(copied), "same_colours": same, "proxies": view_proxies(grp, copied),
                 "icon": os.path.isfile(icon),
                 "forbidden": list(settings.Forbidden) if settings is not None else None,
                 "settings_in_tree": bool(settings.ViewObject.ShowInTree) if settings is not None else None}
-    finally:
-        App.closeDocument(copy.Name)
-        App.setActiveDocument(doc.Name)
-        Gui.setActiveDocument(doc.Name)
 
 
 @step("cli_saved_colours")
@@ -579,23 +564,15 @@ def _():
     path = os.environ.get("FIXTURING_CLI_SAVED", "")
     if not path or not os.path.isfile(path):
         raise RuntimeError(f"no command-line result to open: {path!r}")
-    copy = App.openDocument(path)
-    wait(0.5)
-    try:
+    with opened_copy(path, doc, 0.5) as copy:
         grp = [o for o in copy.Objects if getattr(o, "Role", "") == "FixturingResult"][0]
         pins = viewproviders.fixels_of(grp)
         expected = colors.force_colors([viewproviders.pin_force(p) for p in pins])
         got = [tuple(p.ViewObject.ShapeColor[:3]) for p in pins]
         off = max((max(abs(a - b) for a, b in zip(g, e)) for g, e in zip(got, expected)), default=1.0)
-        proxies = sorted({type(p.ViewObject.Proxy).__name__ for p in pins}
-                         | {type(grp.ViewObject.Proxy).__name__})
-        return {"pins": len(pins), "colour_error": off, "proxies": proxies,
+        return {"pins": len(pins), "colour_error": off, "proxies": view_proxies(grp, pins),
                 "distinct_colours": len({tuple(round(c, 3) for c in g) for g in got}),
                 "forces": [viewproviders.pin_force(p) for p in pins]}
-    finally:
-        App.closeDocument(copy.Name)
-        App.setActiveDocument(doc.Name)
-        Gui.setActiveDocument(doc.Name)
 
 
 @step("export_report")
@@ -736,12 +713,4 @@ def _():
     return {"traceback": "Traceback" in text, "text": text[-4000:]}
 
 
-R["done"] = True
-save()
-try:
-    App.closeDocument(STATE["doc"].Name)
-except Exception:  # noqa: BLE001
-    pass
-sys.stdout.flush()
-sys.stderr.flush()
-os._exit(0)
+RECORD.finish(cleanup=lambda: App.closeDocument(STATE["doc"].Name))

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-from conftest import EXAMPLE, HERE, ROOT, _command, _user_app_data, _venv_site
+from conftest import HERE, _command, _linked_home, _script_env
 
 TIMEOUT_S = 150
 
@@ -20,18 +20,8 @@ TIMEOUT_S = 150
 @pytest.fixture(scope="module")
 def view_run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("view")
-    home = tmp / "home"
-    home.mkdir()
-    mod = _user_app_data(home) / "Mod"
-    mod.mkdir(parents=True, exist_ok=True)
-    (mod / "Fixturing").symlink_to(ROOT, target_is_directory=True)
     out = tmp / "view.json"
-    env = dict(os.environ)
-    env.update({"HOME": str(home), "QTWEBENGINE_DISABLE_SANDBOX": "1", "FIXTURING_GUI_OUT": str(out),
-                "FIXTURING_GUI_TMP": str(tmp), "FIXTURING_EXAMPLE": str(EXAMPLE),
-                "FIXTURING_GUI_PATH": os.pathsep.join([str(ROOT)] + _venv_site()),
-                "PYTHONDONTWRITEBYTECODE": "1"})
-    env.pop("PYTHONHOME", None)
+    env = _script_env(_linked_home(tmp), out, tmp)
     cmd = _command(HERE / "view_driver.py", tmp / "freecad.log")
     try:
         proc = subprocess.run(cmd, env=env, cwd=str(tmp), capture_output=True, text=True,

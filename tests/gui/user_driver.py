@@ -16,11 +16,15 @@ Environment:
 """
 
 import importlib.abc
-import json
 import os
 import sys
-import time
-import traceback
+
+# The helpers next to this file (script_steps.py); its folder is on the path
+# only for that import, so the workbench is still found only through the
+# user Mod link.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import script_steps as shared  # noqa: E402
+del sys.path[0]
 
 OUT = os.environ["FIXTURING_USER_OUT"]
 TMP = os.environ["FIXTURING_USER_TMP"]
@@ -44,32 +48,8 @@ import FreeCADGui as Gui  # noqa: E402
 from PySide import QtCore, QtGui  # noqa: E402
 
 R = {"checks": {}, "failures": {}}
-
-
-def save():
-    with open(OUT + ".part", "w", encoding="utf-8") as handle:
-        json.dump(R, handle, indent=1, default=str)
-    os.replace(OUT + ".part", OUT)
-
-
-def wait(seconds):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        QtGui.QApplication.processEvents(QtCore.QEventLoop.AllEvents, 20)
-        time.sleep(0.01)
-
-
-def step(name):
-    def wrap(func):
-        try:
-            value = func()
-            R["checks"][name] = value if value is not None else True
-        except Exception:  # noqa: BLE001 - recorded, the next steps still run
-            R["failures"][name] = traceback.format_exc().replace("Traceback", "TB")
-        save()
-        return func
-
-    return wrap
+RECORD = shared.Recorder(OUT, R)
+step, wait = RECORD.step, shared.wait
 
 
 def toolbar():
@@ -155,6 +135,4 @@ def _():
     return shot
 
 
-R["done"] = True
-save()
-os._exit(0)
+RECORD.finish()

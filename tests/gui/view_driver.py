@@ -10,48 +10,21 @@ pins.  Same environment variables as ``driver.py`` (``FIXTURING_GUI_OUT``,
 import os
 import sys
 
-for _entry in reversed([p for p in os.environ.get("FIXTURING_GUI_PATH", "").split(os.pathsep) if p]):
-    if _entry in sys.path:
-        sys.path.remove(_entry)
-    sys.path.insert(0, _entry)
+# The helpers next to this file (script_steps.py); its folder is on the path only for that import.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import script_steps as shared  # noqa: E402
+del sys.path[0]
 
-import json  # noqa: E402
-import time  # noqa: E402
-import traceback  # noqa: E402
+shared.put_first_on_path("FIXTURING_GUI_PATH")
 
 import FreeCAD as App  # noqa: E402
 import FreeCADGui as Gui  # noqa: E402
-from PySide import QtCore, QtGui  # noqa: E402
 
 OUT = os.environ["FIXTURING_GUI_OUT"]
 TMP = os.environ["FIXTURING_GUI_TMP"]
 R = {"checks": {}, "failures": {}}
-
-
-def save():
-    with open(OUT + ".part", "w", encoding="utf-8") as handle:
-        json.dump(R, handle, indent=1, default=str)
-    os.replace(OUT + ".part", OUT)
-
-
-def wait(seconds):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        QtGui.QApplication.processEvents(QtCore.QEventLoop.AllEvents, 20)
-        time.sleep(0.01)
-
-
-def step(name):
-    def wrap(func):
-        try:
-            value = func()
-            R["checks"][name] = value if value is not None else True
-        except Exception:  # noqa: BLE001 - recorded
-            R["failures"][name] = traceback.format_exc().replace("Traceback", "TB")
-        save()
-        return func
-
-    return wrap
+RECORD = shared.Recorder(OUT, R)
+step, wait = RECORD.step, shared.wait
 
 
 def off(got, want):
@@ -145,7 +118,4 @@ def _():
             "cleared": cleared, "shot": shot}
 
 
-R["done"] = True
-save()
-sys.stdout.flush()
-os._exit(0)
+RECORD.finish()

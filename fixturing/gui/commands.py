@@ -29,6 +29,23 @@ def _has_results(doc) -> bool:
     return doc is not None and actions.result_group(doc) is not None
 
 
+def _labels(objs) -> str:
+    return ", ".join(o.Label for o in objs)
+
+
+def _call(action: str, name: str, doc, *args, **kwargs) -> bool:
+    """Run ``actions.name`` through :func:`runner.doc_call`; False (error shown in words) when it fails.
+
+    ``action`` says what failed in the message ("set the friction").
+    """
+    try:
+        runner.doc_call(name, doc, *args, **kwargs)
+    except Exception as exc:  # noqa: BLE001 - shown in words
+        runner.show_error(exc, action=action, doc=doc)
+        return False
+    return True
+
+
 class _Command:
     """Common parts: resources from class attributes."""
 
@@ -105,6 +122,31 @@ class _SelectionCommand(_Command):
         return _idle_doc() and bool(Gui.Selection.getSelection())
 
 
+class _DialogCommand(_SelectionCommand):
+    """Selection commands that ask a dialog (``DIALOG``) for values, then :meth:`apply` them."""
+
+    DIALOG = None
+
+    def Activated(self):  # noqa: N802
+        doc, objs = self.selected()
+        if not objs:
+            return
+        dialog = self.DIALOG(objs)
+        if runner.exec_dialog(dialog):
+            self.apply(doc, objs, dialog.values())
+
+    def apply(self, doc, objs, values: dict) -> None:
+        """Apply the dialog's ``values`` to the selected ``objs`` of ``doc``."""
+        raise NotImplementedError
+
+
+class _FaceCommand(_Command):
+    """Commands that act on the faces selected in the 3-D view."""
+
+    def IsActive(self):  # noqa: N802
+        return _idle_doc() and bool(Gui.Selection.getSelectionEx())
+
+
 class MarkFixedCommand(_SelectionCommand):
     NAME = "Fixturing_MarkFixed"
     MENU = "Mark as fixed"
@@ -114,15 +156,10 @@ class MarkFixedCommand(_SelectionCommand):
 
     def Activated(self):  # noqa: N802
         doc, objs = self.selected()
-        if not objs:
-            return
-        try:
-            runner.doc_call("set_fixed", doc, [o.Name for o in objs], self.VALUE)
-        except Exception as exc:  # noqa: BLE001 - shown in words
-            runner.show_error(exc, action=self.WHAT, doc=doc)
+        if not objs or not _call(self.WHAT, "set_fixed", doc, [o.Name for o in objs], self.VALUE):
             return
         state = "fixed" if self.VALUE else "movable"
-        runner.status(f"{', '.join(o.Label for o in objs)} marked {state}")
+        runner.status(f"{_labels(objs)} marked {state}")
 
 
 class MarkMovableCommand(MarkFixedCommand):
@@ -133,53 +170,35 @@ class MarkMovableCommand(MarkFixedCommand):
     VALUE = False
 
 
-class SetDensityCommand(_SelectionCommand):
+class SetDensityCommand(_DialogCommand):
     NAME = "Fixturing_SetDensity"
     MENU = "Set density or mass..."
     TIP = "Give the selected parts a density (kg/m³) or a mass (kg)"
     WHAT = "give a density or mass"
+    DIALOG = dialogs.DensityDialog
 
-    def Activated(self):  # noqa: N802
-        doc, objs = self.selected()
-        if not objs:
-            return
-        dialog = dialogs.DensityDialog(objs)
-        if not runner.exec_dialog(dialog):
-            return
-        values = dialog.values()
-        try:
-            runner.doc_call("set_density", doc, [o.Name for o in objs], **values)
-        except Exception as exc:  # noqa: BLE001 - shown in words
-            runner.show_error(exc, action="set the density or mass", doc=doc)
+    def apply(self, doc, objs, values):
+        if not _call("set the density or mass", "set_density", doc, [o.Name for o in objs], **values):
             return
         key, value = next(iter(values.items()))
         unit = "kg/m³" if key == "density" else "kg"
-        runner.status(f"{key} {value:g} {unit} set on {', '.join(o.Label for o in objs)}")
+        runner.status(f"{key} {value:g} {unit} set on {_labels(objs)}")
 
 
-class SetFrictionCommand(_SelectionCommand):
+class SetFrictionCommand(_DialogCommand):
     NAME = "Fixturing_SetFriction"
     MENU = "Set friction..."
     TIP = "Give the selected parts a coefficient of friction (the Friction property)"
     WHAT = "give a coefficient of friction"
+    DIALOG = dialogs.FrictionDialog
 
-    def Activated(self):  # noqa: N802
-        doc, objs = self.selected()
-        if not objs:
-            return
-        dialog = dialogs.FrictionDialog(objs)
-        if not runner.exec_dialog(dialog):
-            return
-        mu = dialog.values()["friction"]
-        try:
-            runner.doc_call("set_friction", doc, [o.Name for o in objs], mu)
-        except Exception as exc:  # noqa: BLE001 - shown in words
-            runner.show_error(exc, action="set the friction", doc=doc)
-            return
-        runner.status(f"friction {mu:g} set on {', '.join(o.Label for o in objs)}")
+    def apply(self, doc, objs, values):
+        mu = values["friction"]
+        if _call("set the friction", "set_friction", doc, [o.Name for o in objs], mu):
+            runner.status(f"friction {mu:g} set on {_labels(objs)}")
 
 
-class ForbidFacesCommand(_Command):
+class ForbidFacesCommand(_FaceCommand):
     NAME = "Fixturing_ForbidFaces"
     MENU = "Forbid faces"
     TIP = ("Forbid fixels on the faces selected in the 3-D view (added to the open "
@@ -197,18 +216,11 @@ class ForbidFacesCommand(_Command):
             added = panel.add_forbidden(faces)
             runner.status(f"{added} face(s) added to the synthesis panel's forbidden faces")
             return
-        try:
-            runner.doc_call("forbid_faces", doc, faces)
-        except Exception as exc:  # noqa: BLE001 - shown in words
-            runner.show_error(exc, action="store the forbidden faces", doc=doc)
-            return
-        runner.status(f"forbidden faces: {', '.join(actions.forbidden_faces(doc))}")
-
-    def IsActive(self):  # noqa: N802
-        return _idle_doc() and bool(Gui.Selection.getSelectionEx())
+        if _call("store the forbidden faces", "forbid_faces", doc, faces):
+            runner.status(f"forbidden faces: {', '.join(actions.forbidden_faces(doc))}")
 
 
-class AddLoadCommand(_Command):
+class AddLoadCommand(_FaceCommand):
     NAME = "Fixturing_AddLoad"
     MENU = "Add process load..."
     TIP = ("Place a process load (clamping or machining force) on the face picked in the 3-D "
@@ -237,19 +249,13 @@ class AddLoadCommand(_Command):
         values = dialog.values()
         kwargs = {"point": list(point) if point is not None else None, "label": values["label"]}
         direction = values["direction"]
-        try:
-            runner.doc_call("add_load", doc, face, values["magnitude"],
-                            list(direction) if direction is not None else None, **kwargs)
-        except Exception as exc:  # noqa: BLE001 - shown in words
-            runner.show_error(exc, action="add the load", doc=doc)
+        if not _call("add the load", "add_load", doc, face, values["magnitude"],
+                     list(direction) if direction is not None else None, **kwargs):
             return
         from . import viewproviders
 
         viewproviders.attach_loads(doc)
         runner.status(f"load of {values['magnitude']:g} N placed on {face}")
-
-    def IsActive(self):  # noqa: N802
-        return _idle_doc() and bool(Gui.Selection.getSelectionEx())
 
 
 class AnimateFallCommand(_Command):
@@ -275,10 +281,7 @@ class ClearResultsCommand(_Command):
     def Activated(self):  # noqa: N802
         doc = _doc()
         animation.stop(doc)
-        try:
-            runner.doc_call("clear_results", doc)
-        except Exception as exc:  # noqa: BLE001 - shown in words
-            runner.show_error(exc, action="clear the results", doc=doc)
+        if not _call("clear the results", "clear_results", doc):
             return
         panel = taskpanel.current()
         if panel is not None and panel.doc_name == doc.Name:

@@ -40,6 +40,23 @@ def _spin(name: str, lo: float, hi: float, decimals: int, suffix: str = "", spec
     return box
 
 
+#: Spin boxes of the settings that the preferences page, the task panel and
+#: the dialogs share: key: (lowest, highest, decimals, suffix, special text, step).
+SETTING_SPINS = {
+    "tolerance": (0.0, 1000.0, 5, " mm", "automatic", 0.001),
+    "density": (1e-3, 1e6, 3, " kg/m³", "", 100.0),
+    "clearance": (0.0, 1e5, 3, " mm", "automatic", 1.0),
+    "tip_radius": (0.0, 1e4, 3, " mm", "point", 1.0),
+    "friction": (0.0, 10.0, 3, "", "frictionless", 0.05),
+}
+
+
+def setting_spin(key: str, name: str, tip: str) -> QtGui.QDoubleSpinBox:
+    """The spin box of the setting ``key`` of :data:`SETTING_SPINS`, named ``name``."""
+    lo, hi, decimals, suffix, special, step = SETTING_SPINS[key]
+    return _spin(name, lo, hi, decimals, suffix, special=special, step=step, tip=tip)
+
+
 def mode_combo(name: str = "fixturing_mode", loads: bool = False) -> QtGui.QComboBox:
     """The synthesis modes (``loads`` too, where a run has the document's loads at hand)."""
     combo = QtGui.QComboBox()
@@ -109,8 +126,8 @@ class DensityDialog(QtGui.QDialog):
         self.density_radio.setObjectName("fixturing_use_density")
         self.mass_radio = QtGui.QRadioButton("Mass")
         self.mass_radio.setObjectName("fixturing_use_mass")
-        self.density = _spin("fixturing_density", 1e-3, 1e6, 3, " kg/m³", step=100.0,
-                             tip="Density of the material; the mass follows from the volume")
+        self.density = setting_spin("density", "fixturing_density",
+                                    "Density of the material; the mass follows from the volume")
         self.mass = _spin("fixturing_mass", 1e-4, 1e6, 4, " kg", step=0.1,
                           tip="Mass of each selected object (split by volume over its solids)")
         form.addRow(self.density_radio, self.density)
@@ -255,27 +272,26 @@ class PreferencesWidget(QtGui.QWidget):
         layout = QtGui.QVBoxLayout(self)
         group = QtGui.QGroupBox("Defaults for analyses and fixtures")
         form = QtGui.QFormLayout(group)
-        self.tolerance = _spin("fixturing_pref_tolerance", 0.0, 1000.0, 5, " mm", special="automatic",
-                               step=0.001, tip="Largest gap still counted as contact; "
-                               "automatic: relative to the model size")
-        self.density = _spin("fixturing_pref_density", 1e-3, 1e6, 3, " kg/m³", step=100.0,
-                             tip="Density of parts without a Density or Mass property")
+        self.tolerance = setting_spin("tolerance", "fixturing_pref_tolerance",
+                                      "Largest gap still counted as contact; "
+                                      "automatic: relative to the model size")
+        self.density = setting_spin("density", "fixturing_pref_density",
+                                    "Density of parts without a Density or Mass property")
         self.mode = mode_combo("fixturing_pref_mode")
-        self.clearance = _spin("fixturing_pref_clearance", 0.0, 1e5, 3, " mm", special="automatic",
-                               tip="Free length a fixel needs along the face normal; "
-                               "automatic: half a part size")
-        self.tip_radius = _spin("fixturing_pref_tip_radius", 0.0, 1e4, 3, " mm", special="point",
-                                tip="Radius of a fixel's tip: regions shrink by it")
+        self.clearance = setting_spin("clearance", "fixturing_pref_clearance",
+                                      "Free length a fixel needs along the face normal; "
+                                      "automatic: half a part size")
+        self.tip_radius = setting_spin("tip_radius", "fixturing_pref_tip_radius",
+                                       "Radius of a fixel's tip: regions shrink by it")
         self.disturbance = _spin("fixturing_pref_disturbance", 0.0, 10.0, 3, special="",
                                  step=0.05, tip="Robust mode: disturbance as a fraction of the weight")
         self.time_limit = _spin("fixturing_pref_time_limit", 1.0, 36000.0, 0, " s", step=10.0,
                                 tip="Time limit of the fewest-fixels search")
-        self.friction = _spin("fixturing_pref_friction", 0.0, 10.0, 3, special="frictionless",
-                              step=0.05, tip="Coefficient of friction of contacts whose parts have "
-                              "no Friction property")
-        self.fixel_friction = _spin("fixturing_pref_fixel_friction", 0.0, 10.0, 3,
-                                    special="frictionless", step=0.05,
-                                    tip="Coefficient of friction at the fixel tips")
+        self.friction = setting_spin("friction", "fixturing_pref_friction",
+                                     "Coefficient of friction of contacts whose parts have "
+                                     "no Friction property")
+        self.fixel_friction = setting_spin("friction", "fixturing_pref_fixel_friction",
+                                           "Coefficient of friction at the fixel tips")
         self.cone_edges = _spin("fixturing_pref_cone_edges", 3.0, 64.0, 0, step=1.0,
                                 tip="Edges of each polyhedral friction cone (inscribed)")
         form.addRow("Gap tolerance:", self.tolerance)

@@ -90,13 +90,39 @@ def open_panel(doc=None):
     return panel
 
 
-class ColorScale(QtGui.QWidget):
+class _Scale(QtGui.QWidget):
+    """A colour scale: a gradient bar 16 px high, texts under it."""
+
+    def __init__(self, name: str, parent=None):
+        super().__init__(parent)
+        self.setObjectName(name)
+        self.setMinimumHeight(40)
+
+    def sizeHint(self):
+        return QtCore.QSize(120, 40)
+
+    def minimumSizeHint(self):
+        return QtCore.QSize(60, 40)
+
+    def _paint_bar(self, painter, stops, filled: bool = True):
+        """Paint the bar of colour ``stops`` (light grey when not ``filled``); the rectangle for the texts."""
+        rect = self.rect().adjusted(1, 1, -1, -1)
+        bar = QtCore.QRect(rect.left(), rect.top(), rect.width(), 16)
+        gradient = QtGui.QLinearGradient(bar.left(), 0, bar.right(), 0)
+        for t, c in stops:
+            gradient.setColorAt(t, QtGui.QColor(colors.to_hex(c)))
+        painter.setPen(QtGui.QPen(QtGui.QColor("#555555")))
+        painter.setBrush(QtGui.QBrush(gradient if filled else QtGui.QColor("#dddddd")))
+        painter.drawRect(bar)
+        painter.setPen(QtGui.QPen(self.palette().color(QtGui.QPalette.WindowText)))
+        return QtCore.QRect(rect.left(), bar.bottom() + 3, rect.width(), rect.height() - 19)
+
+
+class ColorScale(_Scale):
     """The force colour scale: a gradient bar with the smallest and largest force."""
 
     def __init__(self, parent=None):
-        super().__init__(parent)
-        self.setObjectName("fixturing_legend")
-        self.setMinimumHeight(40)
+        super().__init__("fixturing_legend", parent)
         self.range = None
 
     def set_range(self, rng) -> None:
@@ -105,25 +131,10 @@ class ColorScale(QtGui.QWidget):
                         f"Pin colours: blue {rng[0]:.4g} N ... red {rng[1]:.4g} N; grey: no load")
         self.update()
 
-    def sizeHint(self):
-        return QtCore.QSize(120, 40)
-
-    def minimumSizeHint(self):
-        return QtCore.QSize(60, 40)
-
     def paintEvent(self, event):  # noqa: N802 - Qt's name
         painter = QtGui.QPainter(self)
         painter.setRenderHint(QtGui.QPainter.Antialiasing)
-        rect = self.rect().adjusted(1, 1, -1, -1)
-        bar = QtCore.QRect(rect.left(), rect.top(), rect.width(), 16)
-        gradient = QtGui.QLinearGradient(bar.left(), 0, bar.right(), 0)
-        for t, c in colors.STOPS:
-            gradient.setColorAt(t, QtGui.QColor(colors.to_hex(c)))
-        painter.setPen(QtGui.QPen(QtGui.QColor("#555555")))
-        painter.setBrush(QtGui.QBrush(gradient if self.range is not None else QtGui.QColor("#dddddd")))
-        painter.drawRect(bar)
-        painter.setPen(QtGui.QPen(self.palette().color(QtGui.QPalette.WindowText)))
-        text_rect = QtCore.QRect(rect.left(), bar.bottom() + 3, rect.width(), rect.height() - 19)
+        text_rect = self._paint_bar(painter, colors.STOPS, filled=self.range is not None)
         if self.range is None:
             painter.drawText(text_rect, QtCore.Qt.AlignHCenter | QtCore.Qt.AlignTop, "no loaded pins")
         else:
@@ -133,34 +144,17 @@ class ColorScale(QtGui.QWidget):
         painter.end()
 
 
-class UtilisationScale(QtGui.QWidget):
+class UtilisationScale(_Scale):
     """The friction utilisation colour scale: 0 (no tangential load) to 1 (about to slip)."""
 
     def __init__(self, parent=None):
-        super().__init__(parent)
-        self.setObjectName("fixturing_utilisation_legend")
-        self.setMinimumHeight(40)
+        super().__init__("fixturing_utilisation_legend", parent)
         self.setToolTip("Contact markers (and pins, when chosen) coloured by friction utilisation "
                         "|f_t| / (mu f_n): green unused, yellow half, red about to slip")
 
-    def sizeHint(self):
-        return QtCore.QSize(120, 40)
-
-    def minimumSizeHint(self):
-        return QtCore.QSize(60, 40)
-
     def paintEvent(self, event):  # noqa: N802 - Qt's name
         painter = QtGui.QPainter(self)
-        rect = self.rect().adjusted(1, 1, -1, -1)
-        bar = QtCore.QRect(rect.left(), rect.top(), rect.width(), 16)
-        gradient = QtGui.QLinearGradient(bar.left(), 0, bar.right(), 0)
-        for t, c in colors.UTILISATION_STOPS:
-            gradient.setColorAt(t, QtGui.QColor(colors.to_hex(c)))
-        painter.setPen(QtGui.QPen(QtGui.QColor("#555555")))
-        painter.setBrush(QtGui.QBrush(gradient))
-        painter.drawRect(bar)
-        painter.setPen(QtGui.QPen(self.palette().color(QtGui.QPalette.WindowText)))
-        text_rect = QtCore.QRect(rect.left(), bar.bottom() + 3, rect.width(), rect.height() - 19)
+        text_rect = self._paint_bar(painter, colors.UTILISATION_STOPS)
         painter.drawText(text_rect, QtCore.Qt.AlignLeft | QtCore.Qt.AlignTop, "0")
         painter.drawText(text_rect, QtCore.Qt.AlignHCenter | QtCore.Qt.AlignTop, "0.5")
         painter.drawText(text_rect, QtCore.Qt.AlignRight | QtCore.Qt.AlignTop, "1 slips")
@@ -183,6 +177,33 @@ def _html(text: str) -> str:
     from html import escape
 
     return escape(str(text))
+
+
+def _box(name: str, title: str, icon: str):
+    """A box of the panel (object name, title, icon) and its vertical layout."""
+    w = QtGui.QWidget()
+    w.setObjectName(name)
+    w.setWindowTitle(title)
+    w.setWindowIcon(QtGui.QIcon(paths.icon(icon)))
+    return w, QtGui.QVBoxLayout(w)
+
+
+def _label(name: str) -> QtGui.QLabel:
+    """An empty word-wrapped label named ``name`` (filled in later)."""
+    label = QtGui.QLabel("")
+    label.setObjectName(name)
+    label.setWordWrap(True)
+    return label
+
+
+def _button(text: str, name: str, slot, tip: str = "", icon: str = "") -> QtGui.QPushButton:
+    """A push button named ``name`` that calls ``slot`` (with an icon of :mod:`paths` when given)."""
+    button = QtGui.QPushButton(QtGui.QIcon(paths.icon(icon)), text) if icon else QtGui.QPushButton(text)
+    button.setObjectName(name)
+    if tip:
+        button.setToolTip(tip)
+    button.clicked.connect(slot)
+    return button
 
 
 def _swatch(color, size: int = 12) -> QtGui.QIcon:
@@ -239,33 +260,27 @@ class SynthesisTaskPanel:
         return App.listDocuments().get(self.doc_name)
 
     def _build_setup(self, prefs) -> QtGui.QWidget:
-        w = QtGui.QWidget()
-        w.setObjectName("fixturing_setup")
-        w.setWindowTitle("Fixture synthesis")
-        w.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing_Synthesize")))
-        layout = QtGui.QVBoxLayout(w)
+        w, layout = _box("fixturing_setup", "Fixture synthesis", "Fixturing_Synthesize")
         # FreeCAD's combo view is about 260 px wide by default: labels go above
         # their fields when a row is too wide, and the long texts are tooltips.
         form = QtGui.QFormLayout()
         form.setRowWrapPolicy(QtGui.QFormLayout.WrapLongRows)
         self.mode = dialogs.mode_combo("fixturing_mode", loads=True)
         dialogs.set_mode(self.mode, str(prefs["mode"]))
-        self.tolerance = dialogs._spin("fixturing_tolerance", 0.0, 1000.0, 5, " mm", special="automatic",
-                                       step=0.001, tip="Largest gap still counted as contact")
+        self.tolerance = dialogs.setting_spin("tolerance", "fixturing_tolerance",
+                                              "Largest gap still counted as contact")
         self.tolerance.setValue(float(prefs["tolerance"]))
-        self.tip_radius = dialogs._spin("fixturing_tip_radius", 0.0, 1e4, 3, " mm", special="point",
-                                        tip="Radius of a fixel's tip")
+        self.tip_radius = dialogs.setting_spin("tip_radius", "fixturing_tip_radius", "Radius of a fixel's tip")
         self.tip_radius.setValue(float(prefs["tip_radius"]))
-        self.clearance = dialogs._spin("fixturing_clearance", 0.0, 1e5, 3, " mm", special="automatic",
-                                       tip="Free length a fixel needs along the face normal")
+        self.clearance = dialogs.setting_spin("clearance", "fixturing_clearance",
+                                              "Free length a fixel needs along the face normal")
         self.clearance.setValue(float(prefs["clearance"]))
-        self.friction = dialogs._spin("fixturing_friction_default", 0.0, 10.0, 3, special="frictionless",
-                                      step=0.05, tip="Coefficient of friction of contacts whose "
-                                      "parts have no Friction property")
+        self.friction = dialogs.setting_spin("friction", "fixturing_friction_default",
+                                             "Coefficient of friction of contacts whose "
+                                             "parts have no Friction property")
         self.friction.setValue(float(prefs.get("friction", 0.0)))
-        self.fixel_friction = dialogs._spin("fixturing_fixel_friction", 0.0, 10.0, 3,
-                                            special="frictionless", step=0.05,
-                                            tip="Coefficient of friction at the fixel tips")
+        self.fixel_friction = dialogs.setting_spin("friction", "fixturing_fixel_friction",
+                                                   "Coefficient of friction at the fixel tips")
         self.fixel_friction.setValue(float(prefs.get("fixel_friction", 0.0)))
         self._friction_prefs = (float(self.friction.value()), float(self.fixel_friction.value()))
         form.addRow("Mode:", self.mode)
@@ -292,30 +307,20 @@ class SynthesisTaskPanel:
         self.fewest.setObjectName("fixturing_fewest")
         layout.addWidget(self.fewest)
         buttons = QtGui.QHBoxLayout()
-        self.run_button = QtGui.QPushButton(QtGui.QIcon(paths.icon("Fixturing_Synthesize")), "Run")
-        self.run_button.setObjectName("fixturing_run")
-        self.run_button.setToolTip("Analyse the assembly and synthesise a fixture")
-        self.run_button.clicked.connect(self.run)
-        self.animate_button = QtGui.QPushButton(QtGui.QIcon(paths.icon("Fixturing_AnimateFall")),
-                                                "Show fall")
-        self.animate_button.setObjectName("fixturing_animate")
-        self.animate_button.setToolTip("Animate how the parts fall without the fixture")
-        self.animate_button.clicked.connect(self.animate)
+        self.run_button = _button("Run", "fixturing_run", self.run, icon="Fixturing_Synthesize",
+                                  tip="Analyse the assembly and synthesise a fixture")
+        self.animate_button = _button("Show fall", "fixturing_animate", self.animate,
+                                      icon="Fixturing_AnimateFall",
+                                      tip="Animate how the parts fall without the fixture")
         buttons.addWidget(self.run_button, 1)
         buttons.addWidget(self.animate_button, 1)
         layout.addLayout(buttons)
-        self.status = QtGui.QLabel("")
-        self.status.setObjectName("fixturing_status")
-        self.status.setWordWrap(True)
+        self.status = _label("fixturing_status")
         layout.addWidget(self.status)
         return w
 
     def _build_forbidden(self) -> QtGui.QWidget:
-        w = QtGui.QWidget()
-        w.setObjectName("fixturing_forbidden_box")
-        w.setWindowTitle("Forbidden faces")
-        w.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing_ForbidFaces")))
-        layout = QtGui.QVBoxLayout(w)
+        w, layout = _box("fixturing_forbidden_box", "Forbidden faces", "Fixturing_ForbidFaces")
         self.forbidden = QtGui.QListWidget()
         self.forbidden.setObjectName("fixturing_forbidden")
         self.forbidden.setSelectionMode(QtGui.QAbstractItemView.ExtendedSelection)
@@ -323,35 +328,21 @@ class SynthesisTaskPanel:
         self.forbidden.setToolTip("No fixel is placed on these faces")
         layout.addWidget(self.forbidden)
         row = QtGui.QHBoxLayout()
-        self.add_button = QtGui.QPushButton("Add selected faces")
-        self.add_button.setObjectName("fixturing_forbid_add")
-        self.add_button.setToolTip("Add the faces selected in the 3-D view")
-        self.add_button.clicked.connect(self.add_selected_faces)
-        self.remove_button = QtGui.QPushButton("Remove")
-        self.remove_button.setObjectName("fixturing_forbid_remove")
-        self.remove_button.clicked.connect(self.remove_forbidden)
+        self.add_button = _button("Add selected faces", "fixturing_forbid_add", self.add_selected_faces,
+                                  tip="Add the faces selected in the 3-D view")
+        self.remove_button = _button("Remove", "fixturing_forbid_remove", self.remove_forbidden)
         row.addWidget(self.add_button)
         row.addWidget(self.remove_button)
         layout.addLayout(row)
         return w
 
     def _build_result(self) -> QtGui.QWidget:
-        w = QtGui.QWidget()
-        w.setObjectName("fixturing_result_box")
-        w.setWindowTitle("Result")
-        w.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing")))
-        layout = QtGui.QVBoxLayout(w)
-        self.before = QtGui.QLabel("")
-        self.before.setObjectName("fixturing_before")
-        self.before.setWordWrap(True)
-        self.after = QtGui.QLabel("")
-        self.after.setObjectName("fixturing_after")
-        self.after.setWordWrap(True)
+        w, layout = _box("fixturing_result_box", "Result", "Fixturing")
+        self.before = _label("fixturing_before")
+        self.after = _label("fixturing_after")
         layout.addWidget(self.before)
         layout.addWidget(self.after)
-        self.quality = QtGui.QLabel("")
-        self.quality.setObjectName("fixturing_quality")
-        self.quality.setWordWrap(True)
+        self.quality = _label("fixturing_quality")
         self.quality.setToolTip("Closure (held against any load), Ferrari-Canny epsilon (L1: unit sum "
                                 "of contact forces, Linf: unit largest force; moments divided by L), "
                                 "the centre of mass inside the support polygon and the tilt of "
@@ -415,11 +406,7 @@ class SynthesisTaskPanel:
         return w
 
     def _build_layouts(self) -> QtGui.QWidget:
-        w = QtGui.QWidget()
-        w.setObjectName("fixturing_layouts_box")
-        w.setWindowTitle("Layouts")
-        w.setWindowIcon(QtGui.QIcon(paths.icon("Fixturing_Fixel")))
-        layout = QtGui.QVBoxLayout(w)
+        w, layout = _box("fixturing_layouts_box", "Layouts", "Fixturing_Fixel")
         row = QtGui.QHBoxLayout()
         row.addWidget(QtGui.QLabel("Part:"))
         self.layout_part = QtGui.QComboBox()
@@ -428,11 +415,9 @@ class SynthesisTaskPanel:
                                     "search over sets of contact pairs); run an analysis first")
         row.addWidget(self.layout_part, 1)
         layout.addLayout(row)
-        self.layouts_button = QtGui.QPushButton("Find layouts")
-        self.layouts_button.setObjectName("fixturing_layouts_find")
-        self.layouts_button.setToolTip("Enumerate topologically different layouts of point fixels "
-                                       "on the part's open faces, ranked by epsilon")
-        self.layouts_button.clicked.connect(self.find_layouts)
+        self.layouts_button = _button("Find layouts", "fixturing_layouts_find", self.find_layouts,
+                                      tip="Enumerate topologically different layouts of point fixels "
+                                          "on the part's open faces, ranked by epsilon")
         layout.addWidget(self.layouts_button)
         self.layouts = QtGui.QListWidget()
         self.layouts.setObjectName("fixturing_layouts")
@@ -443,18 +428,12 @@ class SynthesisTaskPanel:
         self.layouts.currentRowChanged.connect(self.show_layout)
         layout.addWidget(self.layouts)
         steps = QtGui.QHBoxLayout()
-        self.layout_prev = QtGui.QPushButton("Previous")
-        self.layout_prev.setObjectName("fixturing_layout_prev")
-        self.layout_prev.clicked.connect(lambda: self.step_layout(-1))
-        self.layout_next = QtGui.QPushButton("Next")
-        self.layout_next.setObjectName("fixturing_layout_next")
-        self.layout_next.clicked.connect(lambda: self.step_layout(1))
+        self.layout_prev = _button("Previous", "fixturing_layout_prev", lambda: self.step_layout(-1))
+        self.layout_next = _button("Next", "fixturing_layout_next", lambda: self.step_layout(1))
         steps.addWidget(self.layout_prev)
         steps.addWidget(self.layout_next)
         layout.addLayout(steps)
-        self.layouts_status = QtGui.QLabel("")
-        self.layouts_status.setObjectName("fixturing_layouts_status")
-        self.layouts_status.setWordWrap(True)
+        self.layouts_status = _label("fixturing_layouts_status")
         layout.addWidget(self.layouts_status)
         return w
 

@@ -12,7 +12,7 @@ forces by the force scale (see :mod:`fixturing.core.wrench`).
 
 Load cases (:func:`load_cases`): ``gravity`` (the seed's method), ``robust``
 (disturbance wrenches added to gravity; :func:`lp_sequence` solves them one
-after the other, fixels of one case kept for the next), ``immobilise``
+after the other, fixels of one case kept for the next, at a small cost), ``immobilise``
 (every direction of force and moment: form closure).  Fewest fixels is a
 mixed-integer program: over the regions for one load case
 (:func:`fewest_single`), over fixed candidate points with binaries shared
@@ -169,9 +169,12 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
     share one LP whose right-hand side changes (warm-started, see
     :class:`fixturing.core.warmlp.SharedMatrixLP`): a region or sample that
     carries a fixel costs :data:`REUSE_COST` in the later cases, so that
-    fixels are shared.  Otherwise each case's LP is built with the fixels
-    found so far as fixed points (free to use): the form the joint
-    fewest-fixel MIP chooses from.
+    fixels are shared.  Otherwise each case's LP has the fixels found so far
+    as fixed points (costing :data:`KEPT_COST`): the form the joint
+    fewest-fixel MIP chooses from.  With several cases (parametric form) and
+    ``settings.warm_start`` that is one warm-started LP to which each case's
+    new fixels are added as columns (:class:`_KeptCases`); else each case's
+    LP is rebuilt.
 
     Parameters
     ----------
@@ -190,6 +193,8 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
     one = None
     if shared and not vertex and len(problem.cases) > 1:
         one = _SharedCases(problem, settings)
+    elif not vertex and len(problem.cases) > 1 and settings.warm_start:
+        one = _KeptCases(problem, settings)
     for k_case, (name, g) in enumerate(problem.cases, 1):
         notify(problem.progress, "synthesis",
                f"load case {k_case} of {len(problem.cases)}" if len(problem.cases) > 1 else name)
@@ -203,7 +208,8 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
         else:
             prob = _Problem(problem.assembly, problem.contacts, problem.candidates, seq.fixels,
                             settings.grid_spacing)
-            res, base, nr, sbase, ns = _solve_case(prob, g, settings, False, problem.backend)
+            res, base, nr, sbase, ns = _solve_case(prob, g, settings, False, problem.backend,
+                                                   ramp=len(problem.cases) > 1)
         seq.solves.append(_stat(name, res))
         if not res.ok:
             seq.failed_case, seq.failed_wrench, seq.failed_result = name, g, res
@@ -221,15 +227,26 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
             # LP's round-off forces.
             floor = problem.tol.friction_round_off * float(np.abs(g).max(initial=0.0)) * prob.F
             new = [f for f in new if f.force > floor]
-        seq.fixels.extend(_merge_new(new, seq.fixels, problem.tol))
+        added = _merge_new(new, seq.fixels, problem.tol)
+        seq.fixels.extend(added)
         if one is not None and k_case < len(problem.cases):
-            one.reuse(res.x, problem.tol.fixel_force)
+            one.after(res.x, added, problem.tol.fixel_force)
     return seq
 
 
 #: Force cost, in later load cases, of a region or sample that already carries
 #: a fixel (1 for the others): fixels are shared between load cases.
 REUSE_COST = 0.1
+
+#: Force cost, in later load cases, of a fixel kept from an earlier one (1 for
+#: a new fixel, 0 for a contact between parts).  It must not be 0: fixels
+#: pressing parts against each other (and against other fixels) form loops
+#: of forces in equilibrium by themselves, which free columns could carry
+#: at any size.  A simplex vertex then holds forces of 1e12 times the
+#: weights, balanced only to HiGHS' tolerance on its own copy of the matrix
+#: (it drops entries below 1e-9): the case looks held, and the final fixels
+#: fail verification.  A cost bounds every such loop.
+KEPT_COST = REUSE_COST
 
 #: Relative spread of the region force costs over the region order: a
 #: symmetric part leaves ties between equally good regions (a square box
@@ -255,15 +272,48 @@ class _SharedCases:
         self.lp = SharedMatrixLP(c, A_eq=A_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
                                  backend=problem.backend, warm=settings.warm_start)
 
-    def reuse(self, x: np.ndarray, threshold: float) -> None:
+    def after(self, x: np.ndarray, added: list[Fixel], threshold: float) -> None:
         """Lower the cost of the regions and samples that carry a fixel in ``x``.
 
         ``threshold`` is the relative force below which no fixel is taken
-        (``Tolerances.fixel_force``).
+        (``Tolerances.fixel_force``); ``added`` is not used.
         """
         force = x[self.force_cols]
         used = force > threshold * max(float(force.max(initial=0.0)), 1e-300)
         self.lp.set_costs(self.force_cols[used], REUSE_COST * self.ramp[used])
+
+
+class _KeptCases:
+    """Seed 000's sequence (fixels of one case kept for the next) on one warm-started LP.
+
+    The LP of the first case (no fixel kept) is passed to HiGHS once.  The
+    fixels a case adds become columns of the model, fixed points costing
+    :data:`KEPT_COST` like the kept fixels of a rebuilt case LP
+    (:func:`_case_problem`), and the next case changes only the right-hand
+    side: the same LPs as rebuilding each case, with the columns in another
+    order, solved from the previous basis.
+    """
+
+    def __init__(self, problem: FixelProblem, settings: SynthesisSettings):
+        self.problem = problem
+        self.prob = _Problem(problem.assembly, problem.contacts, problem.candidates, [],
+                             settings.grid_spacing)
+        c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns = _case_problem(
+            self.prob, problem.gravity, settings, False, ramp=True)
+        self.base, self.nr, self.sbase, self.ns = base, nr, sbase, ns
+        self.n_force = nr + ns * self.prob.edges
+        self.n_kept = 0
+        self.lp = SharedMatrixLP(c, A_eq=A_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
+                                 backend=problem.backend, warm=True)
+
+    def after(self, x: np.ndarray, added: list[Fixel], threshold: float) -> None:
+        """Add the columns of the fixels ``added`` (``x`` and ``threshold`` are not used)."""
+        if not added:
+            return
+        wm = fixture_wrench(self.problem.assembly, [], added)
+        k = wm.n_columns
+        self.lp.add_columns(wm.W, KEPT_COST * _cost_ramp(self.n_kept, k, self.n_force))
+        self.n_kept += k
 
 
 def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: float,
@@ -514,6 +564,9 @@ class _Problem:
                  grid_spacing: float = 0.0):
         self.assembly = assembly
         self.wm = fixture_wrench(assembly, contacts, kept)
+        #: Columns of the kept fixels among the first ``wm.n_columns`` (they
+        #: cost :data:`KEPT_COST`, the contacts nothing).
+        self.kept_cols = np.flatnonzero(fixel_column_owner(self.wm, len(contacts)) >= 0)
         self.L, self.F = self.wm.length_scale, self.wm.force_scale
         self.cand = cand
         #: Fixel friction: every candidate is a fixed point with its own cone
@@ -591,10 +644,10 @@ class _Problem:
 
 
 def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewest: bool, backend,
-                big_m: float = 0.0):
+                big_m: float = 0.0, ramp: bool = False):
     """Build and solve the fixel LP (or MIP) for one external wrench."""
     c, A_eq, A_ub, b_ub, lo, hi, integrality, base, nr, sbase, ns = _case_problem(
-        prob, g, settings, fewest, big_m)
+        prob, g, settings, fewest, big_m, ramp)
     res = lp.solve(
         c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
         integrality=integrality, time_limit=settings.time_limit if fewest else None,
@@ -604,10 +657,11 @@ def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewe
 
 
 def _case_problem(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewest: bool,
-                  big_m: float = 0.0):
+                  big_m: float = 0.0, ramp: bool = False):
     """The fixel LP (or MIP) of one external wrench ``g``: all but its right-hand side ``-g``.
 
-    ``g`` enters only the big-M of the fewest-fixel form.
+    ``g`` enters only the big-M of the fewest-fixel form.  ``ramp`` spreads
+    the force costs by :data:`TIE_RAMP` (:func:`_cost_ramp`).
     """
     A_eq, base, nr, sbase, n_cols = prob.blocks()
     ns = len(prob.samples)
@@ -654,12 +708,27 @@ def _case_problem(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fe
     else:
         c[base:base + nr] = 1.0
         c[sbase:sbase + ns * ke] = 1.0
+    c[prob.kept_cols] = KEPT_COST
+    if ramp and not fewest:
+        force = np.r_[np.arange(base, base + nr), np.arange(sbase, sbase + ns * ke)]
+        c[force] *= _cost_ramp(0, len(force), len(force))
+        c[prob.kept_cols] *= _cost_ramp(0, len(prob.kept_cols), len(force))
     c[n_cols:n_cols + n_u] = settings.tie_break
     integrality = None
     if fewest:
         integrality = np.zeros(n_var, dtype=int)
         integrality[n_cols + n_u:] = 1
     return c, A_eq, A_ub, np.zeros(r), lo, hi, integrality, base, nr, sbase, ns
+
+
+def _cost_ramp(first: int, count: int, n_force: int) -> np.ndarray:
+    """Cost factors ``1 + TIE_RAMP * j / n_force`` for the columns ``j = first .. first + count - 1``.
+
+    The candidate force columns get ``j`` in their order, the kept fixels'
+    columns in the order they were kept: a case's LP ranks equally good
+    columns the same way whether it is rebuilt or warm-started.
+    """
+    return 1.0 + TIE_RAMP * np.arange(first, first + count) / max(n_force, 1)
 
 
 def _solve_case_vertex(prob: _Problem, g: np.ndarray, backend):
@@ -684,6 +753,7 @@ def _solve_case_vertex(prob: _Problem, g: np.ndarray, backend):
         owner.extend([-1 - j] * block.shape[1])
     A = sp.hstack(cols, format="csc")
     c = np.r_[np.zeros(prob.wm.n_columns), np.ones(len(owner))]
+    c[prob.kept_cols] = KEPT_COST
     res = lp.solve(c, A_eq=A, b_eq=-g, backend=backend)
     return res, np.array(owner, dtype=int)
 

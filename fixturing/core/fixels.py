@@ -186,8 +186,9 @@ class SynthesisSettings:
         default (False) is seed 000's sequence: the fixels found in one load
         case are kept, as fixed contacts free to use, for the next.
     warm_start : bool
-        With ``shared_cases``: warm-start HiGHS from the previous case's
-        basis (False: the same LP built and solved afresh for every case).
+        Several load cases: warm-start HiGHS from the previous case's basis
+        (the default sequence adds the earlier cases' fixels to the model as
+        columns).  False: every case's LP is built and solved afresh.
     form : str
         ``parametric`` (default) or ``vertex``, see :data:`FORMS`.
     margin : float

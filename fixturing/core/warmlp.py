@@ -69,6 +69,29 @@ class SharedMatrixLP:
         if self._h is not None:
             self._h.changeColsCost(len(cols), cols, values)
 
+    def add_columns(self, A_cols, cost: np.ndarray) -> None:
+        """Append columns ``x_new >= 0`` with equality-row entries ``A_cols`` and costs ``cost``.
+
+        They have no entries in the inequality rows.  A warm model keeps its
+        basis: the new columns enter it non-basic at zero.
+        """
+        A_cols = sp.csc_matrix(A_cols)
+        cost = np.asarray(cost, dtype=float)
+        k = A_cols.shape[1]
+        if not k:
+            return
+        self.c = np.concatenate([self.c, cost])
+        self.lb = np.concatenate([self.lb, np.zeros(k)])
+        self.ub = np.concatenate([self.ub, np.full(k, np.inf)])
+        self.A_eq = sp.hstack([self.A_eq, A_cols], format="csr")
+        if self.A_ub is not None:
+            self.A_ub = sp.hstack([self.A_ub, sp.csr_matrix((self.A_ub.shape[0], k))], format="csr")
+        if self._h is not None:
+            inf = lp.highspy.kHighsInf
+            self._h.addCols(k, cost, np.zeros(k), np.full(k, inf), int(A_cols.nnz),
+                            A_cols.indptr[:-1].astype(np.int32), A_cols.indices.astype(np.int32),
+                            A_cols.data.astype(float))
+
     def solve(self, b_eq: np.ndarray) -> lp.LPResult:
         """Solve for the equality right-hand side ``b_eq``."""
         b_eq = np.asarray(b_eq, dtype=float)

@@ -177,3 +177,56 @@ def test_fewest_falls_back_to_a_verified_fixture():
     assert syn.ok, syn.message
     assert syn.fixels and syn.verification.ok
     assert len(syn.fixels) <= syn.lp_fixel_count
+
+
+def _toppling_tower(n: int, seed: int = 20240613) -> list:
+    """``n`` 20 x 20 x 10 boxes, each 15-35 % of its width further out than the
+    one below, the lowest reaching 45 % past the floor's edge (the benchmark's
+    toppling tower)."""
+    rng = np.random.default_rng(seed)
+    boxes, x = [], 0.0
+    for k in range(n):
+        x += (0.15 + 0.20 * rng.random()) * 20.0 if k else 0.0
+        boxes.append(box_part(f"Box{k + 1}", (20, 20, 10), (x, (rng.random() - 0.5) * 2.0, 10.0 * k)))
+    edge = boxes[0].vertices[:, 0].min() + 11.0
+    lo_y = boxes[0].vertices[:, 1].min() - 90.0
+    return [box_part("Floor", (200, 200, 10), (edge - 200, lo_y, -10), fixed=True)] + boxes
+
+
+def test_immobilise_holds_every_unit_wrench_on_a_toppling_tower():
+    # 50 boxes: the fixels kept from earlier load cases once cost nothing in
+    # the later cases' LPs, so that fixels squeezing the stack formed loops
+    # of forces free to grow; the simplex returned forces of 1e12 weights
+    # that balanced a case only on HiGHS' copy of the matrix (tiny entries
+    # dropped), and the final fixels then failed verification ("load case
+    # MY+ is not held").  Now every unit wrench must be balanced by
+    # compressive forces of a physical size on the contacts and fixels.
+    from fixturing.core import fixel_lp, lp
+    from fixturing.core.wrench import fixel_column_owner, fixture_wrench
+
+    asm = Assembly(_toppling_tower(50))
+    res = run_analysis(asm)
+    assert res.verdict == "unstable"
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    settings = SynthesisSettings(mode="immobilise")
+    syn = synthesize(asm, between, cand, res.tolerances, settings)
+    assert syn.ok, syn.message
+    assert syn.verification.cases_held == syn.verification.cases_total == 12
+    assert all(f.part > 0 for f in syn.fixels)  # never on the floor
+    wm = fixture_wrench(asm, between, syn.fixels)
+    owner = fixel_column_owner(wm, len(between))
+    assert set(owner[owner >= 0]) == set(range(len(syn.fixels)))
+    cases = fixel_lp.fixel_problem(asm, between, cand, res.tolerances, settings).cases
+    assert len(cases) == 12
+    for name, g in cases:
+        # Unit force (or moment) on every box at once, rows scaled per box.
+        out = lp.solve(np.ones(wm.n_columns), A_eq=wm.W, b_eq=-g)
+        assert out.status == lp.OPTIMAL, name
+        assert np.all(out.x >= -1e-9)
+        assert np.linalg.norm(wm.W @ out.x + g) <= 1e-9 * np.linalg.norm(g), name
+        assert out.x.max() < 1e4, name
+    # Gravity: the fixels' forces with the contacts balance every box's weight.
+    out = lp.solve(np.ones(wm.n_columns), A_eq=wm.W, b_eq=-wm.g)
+    assert out.status == lp.OPTIMAL
+    assert np.linalg.norm(wm.W @ out.x + wm.g) <= 1e-9 * np.linalg.norm(wm.g)

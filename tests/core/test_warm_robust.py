@@ -1,6 +1,8 @@
-"""Robust and immobilise modes: one shared fixel LP for all load cases (opt-in).
+"""Robust and immobilise modes: one fixel LP for all load cases, warm-started.
 
-The warm-started path (HiGHS keeps its basis, only the right-hand side and
+The default sequence keeps the fixels of earlier load cases (added to the
+LP as columns); the opt-in shared LP (``shared_cases``) only lowers their
+cost.  The warm-started path (HiGHS keeps its basis, only the right-hand side and
 the reuse costs change) must give the same fixture as building and solving
 the same LP afresh for every load case, on the robust cases of
 ``test_synthesis.py``; both are verified like every fixture.
@@ -100,4 +102,27 @@ def test_default_sequence_keeps_earlier_fixels(name, make, mode):
     assert seq.ok and shared.ok, (seq.message, shared.message)
     assert seq.verification.cases_held == seq.verification.cases_total > 1
     assert len(seq.fixels) <= len(shared.fixels)
-    assert not any(s.get("warm_start") for s in seq.solves)
+
+
+@pytest.mark.parametrize("name, make, mode", CASES, ids=[c[0] for c in CASES])
+def test_default_sequence_warm_equals_rebuilt(name, make, mode):
+    """Seed 000's sequence on one warm-started LP (earlier fixels added as
+    columns) gives the fixture of rebuilding every case's LP with the earlier
+    fixels as fixed contacts (``warm_start=False``)."""
+    asm = Assembly(make())
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    warm = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode))
+    cold = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode, warm_start=False))
+    assert warm.ok and cold.ok, (warm.message, cold.message)
+    key = lambda f: (f.part, f.face, tuple(np.round(f.point, 6)))  # noqa: E731
+    assert len(warm.fixels) == len(cold.fixels)
+    for a, b in zip(sorted(warm.fixels, key=key), sorted(cold.fixels, key=key)):
+        assert (a.part, a.face) == (b.part, b.face)
+        np.testing.assert_allclose(a.point, b.point, atol=1e-6 * asm.size)
+        assert a.force == pytest.approx(b.force, rel=1e-6, abs=1e-9)
+    assert not any(s.get("warm_start") for s in cold.solves)
+    if lp.has_qp():
+        fixel_lps = [s for s in warm.solves if s["lp"] != "gravity-forces"]
+        assert [s.get("warm_start") for s in fixel_lps] == [False] + [True] * (len(fixel_lps) - 1)

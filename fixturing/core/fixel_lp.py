@@ -38,7 +38,7 @@ from .progress import notify
 from .warmlp import SharedMatrixLP
 from .regions import CandidateSet
 from .tolerance import Tolerances
-from .wrench import build_wrench, fixel_column_owner, fixture_wrench, point_columns, scales
+from .wrench import WrenchModel, build_wrench, fixel_column_owner, fixture_wrench, point_columns, scales
 
 @dataclass
 class FixelProblem:
@@ -62,6 +62,9 @@ class FixelProblem:
     progress : callable or None
         ``progress(stage, detail)`` before each solve
         (:mod:`fixturing.core.progress`).
+    contact_wrench : WrenchModel or None
+        The frictionless wrench matrix of the contacts alone (final fixels'
+        columns are added to it for their forces and the verification).
     """
 
     assembly: Assembly
@@ -73,6 +76,7 @@ class FixelProblem:
     force_scale: float
     backend: str | None = None
     progress: object = None
+    contact_wrench: WrenchModel | None = None
 
 
 def fixel_problem(assembly: Assembly, contacts: list[Contact], candidates: CandidateSet,
@@ -96,7 +100,8 @@ def fixel_problem(assembly: Assembly, contacts: list[Contact], candidates: Candi
     cases = load_cases(assembly, wm0.g, wm0.row_of_part, settings, L, F, wm0.spin_axes,
                        wm0.row_scale, tol=tol)
     return FixelProblem(assembly=assembly, contacts=contacts, candidates=candidates, tol=tol,
-                        cases=cases, gravity=wm0.g, force_scale=F, backend=backend)
+                        cases=cases, gravity=wm0.g, force_scale=F, backend=backend,
+                        contact_wrench=wm0)
 
 
 @dataclass
@@ -478,7 +483,7 @@ def gravity_forces(problem: FixelProblem, fixels: list[Fixel], solves: list) -> 
         ``fixels``.
     """
     return _gravity_forces(problem.assembly, problem.contacts, fixels, problem.gravity,
-                           problem.backend, solves)
+                           problem.backend, solves, problem.contact_wrench)
 
 
 def unheld_parts(problem: FixelProblem, g: np.ndarray, settings: SynthesisSettings,
@@ -961,11 +966,16 @@ def _merge_new(new: list[Fixel], kept: list[Fixel], tol: Tolerances) -> list[Fix
     return out
 
 
-def _gravity_forces(assembly, contacts, fixels, g, backend, solves) -> list[Fixel]:
+def _gravity_forces(assembly, contacts, fixels, g, backend, solves, contact_wrench=None) -> list[Fixel]:
     """Fixel forces (N) in the gravity case with the final fixel set."""
     if not fixels:
         return fixels
-    wm = fixture_wrench(assembly, contacts, fixels)
+    if assembly.frictionless:
+        from .verification import with_fixels
+
+        wm = with_fixels(assembly, contact_wrench, contacts, fixels)
+    else:
+        wm = fixture_wrench(assembly, contacts, fixels)
     owner = fixel_column_owner(wm, len(contacts))
     cost = (owner >= 0).astype(float)
     res = lp.solve(cost, A_eq=wm.W, b_eq=-wm.g, backend=backend)

@@ -22,6 +22,7 @@ from .errors import SolverError
 from .model import Assembly, Contact
 from .tolerance import Tolerances
 from .geometry import plane_axes
+from .warmlp import SharedMatrixLP
 from .wrench import WrenchModel, build_wrench
 
 STABLE = "stable"
@@ -168,6 +169,8 @@ def analyze(
     *,
     backend: str | None = None,
     min_mu: bool = True,
+    wrench: WrenchModel | None = None,
+    forces: np.ndarray | None = None,
 ) -> StabilityResult:
     """Run both formulations and classify the assembly.
 
@@ -183,6 +186,14 @@ def analyze(
         LP backend (``highspy`` or ``scipy``).
     min_mu : bool
         With friction: also find the smallest coefficient that holds.
+    wrench : WrenchModel, optional
+        Frictionless: ``build_wrench(assembly, contacts)`` when the caller
+        has it already.
+    forces : ndarray, optional
+        Frictionless: scaled forces on the columns of that matrix that the
+        caller found for gravity.  When they are compressive and balance
+        gravity to the residual :func:`equilibrium_forces` accepts, they
+        are the equilibrium (the force LP is not solved); else it is.
 
     Returns
     -------
@@ -192,9 +203,10 @@ def analyze(
         from .frictional import analyze_with_friction
 
         return analyze_with_friction(assembly, contacts, tol, backend=backend, min_mu=min_mu)
-    wm = build_wrench(assembly, contacts)
+    wm = wrench if wrench is not None else build_wrench(assembly, contacts)
     solves: list[dict] = []
-    forces, residual = equilibrium_forces(wm, tol, solves, backend)
+    given = _given_forces(wm, forces, tol)
+    forces, residual = given if given is not None else equilibrium_forces(wm, tol, solves, backend)
     if forces is None:
         motion, _ = fall_down_motion(wm, tol, solves, backend)
         if not motion:
@@ -211,6 +223,20 @@ def analyze(
     verdict = NEUTRAL if (real or coupled) else STABLE
     return StabilityResult(verdict=verdict, forces=forces * wm.force_scale, residual=residual,
                            motion=[], free=free, coupled_free=coupled, wrench=wm, solves=solves)
+
+
+def _given_forces(wm: WrenchModel, forces: np.ndarray | None, tol: Tolerances):
+    """``(forces, residual)`` when ``forces`` are a compressive equilibrium of ``wm``, else None."""
+    if forces is None or len(forces) != wm.n_columns or not len(wm.g):
+        return None
+    x = np.asarray(forces, dtype=float)
+    if not np.all(np.isfinite(x)) or np.any(x < -tol.lp_feasibility * max(float(np.abs(x).max(initial=0.0)), 1.0)):
+        return None
+    c = np.maximum(x, 0.0)
+    resid = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
+    if resid > tol.force_residual_factor * tol.lp_feasibility:
+        return None
+    return c, resid
 
 
 def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None,
@@ -429,9 +455,15 @@ def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: 
     rng = np.random.default_rng(2024)
     t = rng.normal(size=r)
     A, b = _zero_work_cone(wm)
+    cost = np.asarray(P.T @ t, dtype=float)
+    # One model for both signs: the second starts from the first's optimum
+    # (a vertex of the same cone, so primal feasible).
+    model = SharedMatrixLP(-cost, A_eq=sp.csr_matrix((0, nq)), A_ub=A, b_ub=b, lb=-np.ones(nq),
+                           ub=np.ones(nq), backend=backend)
     for sign in (1.0, -1.0):
-        res = lp.solve(-sign * (P.T @ t), A_ub=A, b_ub=b, lb=-np.ones(nq), ub=np.ones(nq),
-                       backend=backend)
+        if sign < 0:
+            model.set_costs(np.arange(nq), cost)
+        res = model.solve(np.zeros(0))
         if solves is not None:
             solves.append(_stat("non-level", res))
         if res.ok and -res.objective > tol.zero_work * np.abs(t).sum():
@@ -454,18 +486,21 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
     one-sided ones (moving away from a wall) "move away along".
     """
     out: list[FreeMotion] = []
-    W = wm.W.tocsr()
-    Wn = None if wm.W_normal is None else wm.W_normal.tocsr()
+    blocks, normal_blocks = _part_blocks(wm)
+    rows_of: dict = {}
     for p, r0 in wm.row_of_part.items():
-        lo, hi = W.indptr[r0], W.indptr[r0 + 6]
-        cols = np.unique(W.indices[lo:hi])  # the contact points acting on part p
-        M = _row_block(W, r0, cols).T  # (points, 6): constraints on q_p
+        M = blocks[p]  # (points, 6): constraints on q_p
         g = wm.g[r0:r0 + 6]
         rows = np.vstack([M, g[None, :]]) if len(M) else g[None, :]
         if p in wm.spin_axes:
             axes = wm.spin_axes[p]
             rows = np.vstack([rows, np.hstack([np.zeros((len(axes), 3)), axes])])
-        _, s, vt = np.linalg.svd(rows, full_matrices=True)
+        rows_of[p] = rows
+    svds = _batched_svd(rows_of)
+    for p, r0 in wm.row_of_part.items():
+        M = blocks[p]
+        g = wm.g[r0:r0 + 6]
+        s, vt = svds[p]
         rank = int(np.sum(s > tol.rank * max(s.max(), 1.0)))
         basis = vt[rank:]
         out.extend(_words_for_basis(p, basis, wm, tol))
@@ -478,12 +513,11 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
             out.append(FreeMotion(p, OWN_AXIS, axis, f"{verb} about {_axis_word(axis, tol)} (its own axis)"))
         # One-sided freedoms: along the axes and along the part's own
         # contact normals (moving straight off a wall, in any frame).
-        Mn = M if Wn is None else _row_block(Wn, r0, cols).T
+        Mn = M if normal_blocks is None else normal_blocks[p]
         cands = np.vstack([np.eye(3), -np.eye(3)]
                           + ([Mn[:, :3] / np.maximum(np.linalg.norm(Mn[:, :3], axis=1, keepdims=True),
                                                      1e-300)] if len(M) else []))
-        _, first = np.unique(np.round(cands, 6), axis=0, return_index=True)
-        cands = cands[np.sort(first)]
+        cands = cands[_first_of_rows(np.round(cands, 6))]
         sep = M[:, :3] @ cands.T if len(M) else np.zeros((0, len(cands)))  # (points, candidates)
         z = tol.unit_zero
         ok = (np.abs(g[:3] @ cands.T) <= z) & np.all(sep >= -z, axis=0) & np.any(sep > z, axis=0)
@@ -498,6 +532,66 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
             word = (("+" if d[k] > 0 else "-") + _AXES[k]) if abs(d[k]) > tol.axis_word_cos \
                 else _axis_word(d, tol)
             out.append(FreeMotion(p, "move-away", d.copy(), f"move away along {word}"))
+    return out
+
+
+def _part_blocks(wm: WrenchModel) -> tuple[dict, dict | None]:
+    """Per part: the dense ``(points, 6)`` block of ``W`` on its six rows, over the points acting on it.
+
+    The points are in column order (as ``np.unique`` of the part's row
+    indices gives them) and the values are read directly, all parts in one
+    pass.  With friction the second dict holds the same blocks of
+    ``W_normal`` (over ``W``'s points); else it is None.
+    """
+    W = wm.W.tocsr()
+    n_cols = W.shape[1]
+    row = np.repeat(np.arange(W.shape[0]), np.diff(W.indptr))
+    part_k, comp = row // 6, row % 6
+    key = part_k.astype(np.int64) * max(n_cols, 1) + W.indices
+    order = np.argsort(key, kind="stable")
+    key_sorted = key[order]
+    pairs, pair_of = np.unique(key_sorted, return_inverse=True)
+    dense = np.zeros((len(pairs), 6))
+    np.add.at(dense, (pair_of, comp[order]), W.data[order])
+    starts = np.searchsorted(pairs // max(n_cols, 1), np.arange(len(wm.movable) + 1))
+    by_k = {r0 // 6: p for p, r0 in wm.row_of_part.items()}
+    blocks = {by_k[k]: dense[starts[k]:starts[k + 1]] for k in range(len(wm.movable))}
+    if wm.W_normal is None:
+        return blocks, None
+    Wn = wm.W_normal.tocsr()
+    row_n = np.repeat(np.arange(Wn.shape[0]), np.diff(Wn.indptr))
+    key_n = (row_n // 6).astype(np.int64) * max(n_cols, 1) + Wn.indices
+    pos = np.searchsorted(pairs, key_n)
+    hit = pos < len(pairs)
+    hit[hit] = pairs[pos[hit]] == key_n[hit]
+    dense_n = np.zeros((len(pairs), 6))
+    np.add.at(dense_n, (pos[hit], (row_n % 6)[hit]), Wn.data[hit])
+    normal = {by_k[k]: dense_n[starts[k]:starts[k + 1]] for k in range(len(wm.movable))}
+    return blocks, normal
+
+
+def _first_of_rows(a: np.ndarray) -> np.ndarray:
+    """Indices of the first occurrence of each distinct row of ``a``, in order.
+
+    The same as ``np.sort(np.unique(a, axis=0, return_index=True)[1])`` (0.0
+    and -0.0 are equal), for the few rows of one part without its overhead.
+    """
+    seen: dict = {}
+    for i, r in enumerate(map(tuple, a.tolist())):
+        seen.setdefault(r, i)
+    return np.fromiter(seen.values(), dtype=int, count=len(seen))
+
+
+def _batched_svd(mats: dict) -> dict:
+    """``(s, vt)`` of ``np.linalg.svd(m, full_matrices=True)`` for every matrix, same-shaped ones stacked."""
+    groups: dict = {}
+    for key, m in mats.items():
+        groups.setdefault(m.shape, []).append(key)
+    out = {}
+    for keys in groups.values():
+        _, s, vt = np.linalg.svd(np.stack([mats[k] for k in keys]), full_matrices=True)
+        for j, k in enumerate(keys):
+            out[k] = (s[j], vt[j])
     return out
 
 

@@ -196,11 +196,11 @@ def _finish(problem: FixelProblem, settings: SynthesisSettings, fixels: list[Fix
         fixels = fixel_lp.gravity_forces(problem, pruned, solves)
     notify(problem.progress, "verification", f"{len(fixels)} fixels")
     ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
-                 problem.cases, problem.backend)
+                 problem.cases, problem.backend, problem.contact_wrench)
     if not ver.ok and fixels is not full:
         fixels = fixel_lp.gravity_forces(problem, full, solves)
         ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
-                     problem.cases, problem.backend)
+                     problem.cases, problem.backend, problem.contact_wrench)
     total = float(sum(f.force for f in fixels))
     if ver.ok and not fixels:
         msg = "no fixels needed: the assembly holds every load case as it is"

@@ -10,7 +10,10 @@ cannot hide itself.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
+import scipy.sparse as sp
 
 from .fixels import Fixel, Verification
 from .geometry import point_in_polyhedron
@@ -19,6 +22,7 @@ from .regions import CandidateSet, Region
 from .stability import NEUTRAL, STABLE, StabilityResult, analyze, nonlevel_zero_work
 from .tolerance import Tolerances
 from .warmlp import SharedMatrixLP
+from .wrench import WrenchModel, build_wrench
 from .wording import free_sentence
 
 
@@ -30,6 +34,7 @@ def verify(
     tol: Tolerances,
     cases: list | None = None,
     backend: str | None = None,
+    contact_wrench: WrenchModel | None = None,
 ) -> Verification:
     """Check a fixture: stability with the fixels, geometry of every fixel.
 
@@ -52,6 +57,9 @@ def verify(
         Load cases (scaled wrenches) the fixture must hold.
     backend : str, optional
         LP backend.
+    contact_wrench : WrenchModel, optional
+        Frictionless: ``build_wrench(assembly, contacts)``, when the caller
+        has it; the fixels' columns are added to it here.
 
     Returns
     -------
@@ -59,7 +67,20 @@ def verify(
     """
     msgs: list[str] = []
     extra = [f.contact() for f in fixels]
-    st: StabilityResult = analyze(assembly, contacts + extra, tol, backend=backend, min_mu=False)
+    held = 0
+    total = 0
+    checked = False
+    case_msgs: list[str] = []
+    st_kw: dict = {}
+    if assembly.frictionless:
+        # The load cases first, on the matrix the stability check then uses:
+        # the gravity case's forces (or gravity's, solved on the same
+        # warm-started model) are its equilibrium, checked there.
+        wm = with_fixels(assembly, contact_wrench, contacts, fixels)
+        held, total, x_grav = _cases_held(wm, cases or [], tol, backend, case_msgs)
+        checked = True
+        st_kw = {"wrench": wm, "forces": x_grav}
+    st: StabilityResult = analyze(assembly, contacts + extra, tol, backend=backend, min_mu=False, **st_kw)
     free = st.free_text(assembly)
     verdict = st.verdict
     ok_verdict = verdict == STABLE
@@ -76,21 +97,11 @@ def verify(
     residual = st.residual if st.forces is not None else float("inf")
     if st.forces is not None and residual > tol.lp_feasibility:
         msgs.append(f"equilibrium residual {residual:.2e} is too large")
-    held = 0
-    total = 0
-    if cases:
+    if cases and not checked:
         # The stability check's wrench matrix (with friction: every cone of
-        # the parts and fixels); one LP for every load case, only its
-        # right-hand side changes (warm-started).
-        wm = st.wrench
-        shared = SharedMatrixLP(np.ones(wm.n_columns), A_eq=wm.W, backend=backend)
-        for name, g in cases:
-            total += 1
-            res = shared.solve(-g)
-            if res.ok and np.linalg.norm(wm.W @ res.x + g) <= tol.lp_feasibility * max(np.linalg.norm(g), 1e-12):
-                held += 1
-            else:
-                msgs.append(f"load case {name} is not held")
+        # the parts and fixels).
+        held, total, _ = _cases_held(st.wrench, cases, tol, backend, case_msgs, gravity=False)
+    msgs.extend(case_msgs)
     on_face = True
     in_region = True
     outside = True
@@ -133,6 +144,84 @@ def verify(
     return Verification(ok=ok, verdict=verdict, free_text=free, residual=residual, cases_held=held,
                         cases_total=total, on_face=on_face, in_region=in_region, messages=msgs,
                         outside_parts=outside)
+
+
+def with_fixels(assembly: Assembly, contact_wrench: WrenchModel | None, contacts: list[Contact],
+                fixels: list[Fixel]) -> WrenchModel:
+    """The frictionless wrench matrix of ``contacts`` plus ``fixels`` as point contacts.
+
+    Equal, entry for entry, to ``build_wrench(assembly, contacts + [f.contact() for f in fixels])``:
+    the contacts' columns are ``contact_wrench``'s (built here when it is
+    None or was not built for ``contacts``), and each fixel's column
+    ``[n ; (r - x) x n / L]`` on its part's rows, times the row scales, is
+    computed for all fixels at once.
+
+    Parameters
+    ----------
+    assembly : Assembly
+        Frictionless.
+    contact_wrench : WrenchModel or None
+    contacts : list of Contact
+    fixels : list of Fixel
+
+    Returns
+    -------
+    WrenchModel
+    """
+    n_pts = sum(len(c.points) for c in contacts)
+    base = contact_wrench
+    if base is None or base.frictional or base.n_columns != n_pts or len(base.point_contact) != n_pts:
+        base = build_wrench(assembly, contacts)
+    if not fixels:
+        return base
+    parts = [f.part for f in fixels]
+    if any(p not in base.row_of_part for p in parts):
+        return build_wrench(assembly, contacts + [f.contact() for f in fixels])
+    pts = np.array([f.point for f in fixels], dtype=float).reshape(-1, 3)
+    nrm = np.array([f.normal for f in fixels], dtype=float).reshape(-1, 3)
+    com = np.array([assembly.parts[p].com for p in parts], dtype=float).reshape(-1, 3)
+    block = np.hstack([nrm, np.cross(pts - com, nrm) / base.length_scale])  # (k, 6)
+    r0 = np.array([base.row_of_part[p] for p in parts])
+    rr = (r0[:, None] + np.arange(6)[None, :]).ravel()
+    cc = np.repeat(np.arange(len(fixels)), 6)
+    vals = block.ravel() * base.row_scale[rr]
+    W_f = sp.csc_matrix((vals, (rr, cc)), shape=(base.W.shape[0], len(fixels)))
+    W_f.eliminate_zeros()
+    return replace(base, W=sp.hstack([base.W, W_f], format="csc"),
+                   point_contact=np.r_[base.point_contact, len(contacts) + np.arange(len(fixels))])
+
+
+def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: list[str],
+                gravity: bool = True) -> tuple[int, int, np.ndarray | None]:
+    """Load cases with a compressive equilibrium on ``wm``: (held, total, gravity's forces).
+
+    One LP (least total force) for every case, only its right-hand side
+    changes (warm-started); a case is held when its forces balance it to
+    ``tol.lp_feasibility``.  With ``gravity``, the forces of the case that
+    is gravity itself, or of an extra solve for gravity, are returned (None
+    when gravity is not held).  A message names every case not held.
+    """
+    held = 0
+    x_grav = None
+    shared = SharedMatrixLP(np.ones(wm.n_columns), A_eq=wm.W, backend=backend)
+
+    def balanced(g):
+        res = shared.solve(-g)
+        ok = res.ok and np.linalg.norm(wm.W @ res.x + g) <= tol.lp_feasibility * max(np.linalg.norm(g), 1e-12)
+        return ok, res.x
+
+    for name, g in cases:
+        ok, x = balanced(g)
+        if ok:
+            held += 1
+            if gravity and x_grav is None and np.array_equal(g, wm.g):
+                x_grav = x
+        else:
+            msgs.append(f"load case {name} is not held")
+    if gravity and x_grav is None and wm.n_columns and len(wm.g):
+        ok, x = balanced(wm.g)
+        x_grav = x if ok else None
+    return held, len(cases), x_grav
 
 
 def _points_in_boxes(points: np.ndarray, boxes: np.ndarray, margin: float) -> list[np.ndarray]:

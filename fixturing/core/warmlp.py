@@ -104,7 +104,7 @@ class SharedMatrixLP:
         t0 = time.perf_counter()
         if self._h is None:
             self._h = self._build(b_eq)
-        else:
+        elif self.n_eq:
             idx = np.arange(self.n_eq, dtype=np.int32)
             self._h.changeRowsBounds(self.n_eq, idx, b_eq, b_eq)
         limit = lp._effective_time_limit(self.time_limit)
@@ -162,8 +162,9 @@ class SharedMatrixLP:
                 res.objective = float(info.objective_function_value)
         if status == lp.OPTIMAL and res.x is None:
             res.status = lp.ERROR
-        if res.status == lp.ERROR and self.solves > 1:
-            # A warm start that went wrong must not decide: solve afresh.
+        if res.status == lp.ERROR:
+            # A warm start that went wrong must not decide: solve afresh
+            # (lp.solve retries a failed simplex by the interior-point method).
             self._h = None
             return lp.solve(self.c, A_eq=self.A_eq, b_eq=self._b, A_ub=self.A_ub, b_ub=self.b_ub,
                             lb=self.lb, ub=self.ub, time_limit=self.time_limit, backend=self.backend)

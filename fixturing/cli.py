@@ -231,7 +231,9 @@ def main(argv: list[str] | None = None) -> int:
             pass
     parser = build_parser()
     args = parser.parse_args(argv)
-    interrupted = _watch_ctrl_c()
+    from .interrupts import watch
+
+    interrupted = watch().seen
     try:
         if args.command == "batch":
             from . import batch
@@ -280,28 +282,6 @@ def _error_log(exc: BaseException) -> str:
     except OSError:
         return ""
     return str(path)
-
-
-def _check_outputs(args) -> None:
-    """Refuse, before any work, outputs that would overwrite the input."""
-    import os
-
-
-def _watch_ctrl_c() -> list:
-    """Make Ctrl-C raise KeyboardInterrupt and remember it (the list gets an entry)."""
-    import signal
-    import threading
-
-    seen: list = []
-    if threading.current_thread() is not threading.main_thread():
-        return seen
-
-    def on_sigint(signum, frame):
-        seen.append(signum)
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, on_sigint)
-    return seen
 
 
 def _check_outputs(args) -> None:

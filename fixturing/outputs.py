@@ -68,8 +68,10 @@ def write_outputs(run, *, json_path=None, report=None, csv_path=None, save=None,
         An output cannot be written (the path and the OS error are named);
         no output was changed.
     """
+    from .interrupts import check
     from .report.jsonout import write_json
 
+    check()  # a Ctrl-C that FreeCAD swallowed still stops the run before anything is written
     targets = {"json": json_path, "report": report, "csv": csv_path, "save": save}
     check_targets(targets, protected_files(getattr(run, "source_path", ""), getattr(run, "doc", None)))
     from . import api

@@ -125,6 +125,20 @@ def import_freecad() -> ModuleType:
     InputError
         If FreeCAD cannot be imported from any of the candidate directories.
     """
+    if "FreeCAD" in sys.modules and "Part" in sys.modules:
+        return _import_freecad()
+    from fixturing.interrupts import deferred
+
+    with deferred():  # FreeCAD's start-up runs Python that must not see Ctrl-C
+        freecad = _import_freecad()
+        try:
+            import Part  # noqa: F401 - its start-up runs Python too (materials on 1.0)
+        except ImportError:
+            pass
+    return freecad
+
+
+def _import_freecad() -> ModuleType:
     try:
         import FreeCAD  # type: ignore[import-not-found]
     except ImportError:

@@ -12,6 +12,7 @@ import os
 from typing import Any
 
 from fixturing.core.errors import InputError
+from fixturing.interrupts import deferred
 
 from . import import_freecad
 
@@ -66,10 +67,11 @@ def open_document(path: str | os.PathLike) -> Any:
     path = os.fspath(path)
     before = open_documents()
     try:
-        try:
-            return FreeCAD.openDocument(path, True)
-        except TypeError:  # FreeCAD without hidden documents
-            return FreeCAD.openDocument(path)
+        with deferred():  # restoring proxies runs Python that must not see Ctrl-C
+            try:
+                return FreeCAD.openDocument(path, True)
+            except TypeError:  # FreeCAD without hidden documents
+                return FreeCAD.openDocument(path)
     except Exception as exc:  # noqa: BLE001 - FreeCAD raises plain exceptions
         close_opened_since(before)
         reason = " ".join(str(exc).split()) or type(exc).__name__

@@ -27,8 +27,11 @@ _KINDS = {"mode": "String"}
 
 
 def _group():
+    from fixturing.interrupts import deferred
+
     try:
-        import FreeCAD
+        with deferred():  # FreeCAD's start-up runs Python that must not see Ctrl-C
+            import FreeCAD
     except ImportError:
         return None
     return FreeCAD.ParamGet(PARAM_PATH)

@@ -11,6 +11,7 @@ import FreeCAD as App
 import Part
 
 from ..core.errors import InputError
+from ..interrupts import deferred
 from . import documents, element_markers, objects
 from .proxies import describe, lost_proxies
 from .objects import (ContactMarkerProxy, FixelProxy, FixtureProxy, MotionArrowProxy, RESULT_ROLE,
@@ -286,7 +287,8 @@ def write_copy(run, temp, final) -> Path:
                     rec.object_name = ob.Name
                 source = ""
             write_results(doc, run)
-            doc.saveAs(target)
+            with deferred():  # saving calls the proxies' Python back
+                doc.saveAs(target)
         finally:
             documents.close_opened_since(before)
     if source:

@@ -56,9 +56,14 @@ MAX_PARTS_FOR_LOADS = 4000
 CUT_ROUNDS = 30
 #: Each relaxation round closes the units of least z up to these sums of z.
 RELAX_SHARES = (0.95, 0.5, 0.2)
-#: Each relaxation round also looks for falling motions that the units of
-#: large ``z`` block little, with these multiples of ``z`` as weights.
-WEIGHT_SCALES = (1.0, 10.0)
+#: Weight of a unit's relaxed ``z`` (plus one) in a round's local falls.
+RELAX_WEIGHT = 100.0
+#: A cut found in a round is kept when the relaxed solution misses it by this much.
+VIOLATION = 1e-6
+#: Falling motions' cuts get the knapsack coefficients (else all ones).
+KNAPSACK = True
+#: Smallest coefficient of a knapsack cut.
+MIN_CUT_COEF = 1e-6
 #: Share of the MIP's time the cut rounds may use.
 CUT_SHARE = 0.4
 #: Random non-level functionals tried per relaxation round.
@@ -223,20 +228,18 @@ def needy_parts(model: FewestModel, row_of_part: dict, backend, deadline: float 
     return out
 
 
-def carried_loads(assembly, contacts, g: np.ndarray, row_of_part: dict) -> dict:
-    """Scaled load each movable part carries: its own and that of the parts resting on it.
+def resting_closure(assembly, contacts, row_of_part: dict) -> dict | None:
+    """Each movable part with every part resting on it, transitively.
 
     ``q`` rests on ``p`` when a contact's normal into ``q`` points up
-    (against gravity) by more than :data:`RESTS_COS`.  The closure is
-    transitive, so the bottom of a tower carries the whole tower.
+    (against gravity) by more than :data:`RESTS_COS`.  None above
+    :data:`MAX_PARTS_FOR_LOADS` parts.
     """
-    own = {p: float(np.abs(g[r0:r0 + 6]).sum()) for p, r0 in row_of_part.items()}
     gn = np.asarray(assembly.gravity, float)
     up = -gn / (np.linalg.norm(gn) or 1.0)
     movable = list(row_of_part)
     if len(movable) > MAX_PARTS_FOR_LOADS:
-        total = sum(own.values())
-        return {p: total for p in movable}
+        return None
     above: dict[int, set] = {p: set() for p in movable}
     for ct in contacts:
         a, b = ct.a, ct.b
@@ -254,7 +257,21 @@ def carried_loads(assembly, contacts, g: np.ndarray, row_of_part: dict) -> dict:
         for q in above[p]:
             s |= closure.get(q, {q})
         closure[p] = s
-    return {p: sum(own[q] for q in closure[p]) for p in movable}
+    return closure
+
+
+def carried_loads(assembly, contacts, g: np.ndarray, row_of_part: dict) -> dict:
+    """Scaled load each movable part carries: its own and that of the parts resting on it.
+
+    The closure is :func:`resting_closure`'s, so the bottom of a tower
+    carries the whole tower.
+    """
+    own = {p: float(np.abs(g[r0:r0 + 6]).sum()) for p, r0 in row_of_part.items()}
+    closure = resting_closure(assembly, contacts, row_of_part)
+    if closure is None:
+        total = sum(own.values())
+        return {p: total for p in row_of_part}
+    return {p: sum(own[q] for q in closure[p]) for p in row_of_part}
 
 
 @dataclass
@@ -425,9 +442,11 @@ def _mip_matrices(model: FewestModel, bounds: np.ndarray, cut_sets: list, tie_br
                          shape=(m, n + m))
     # Cover cuts: -sum z over a cut's units <= -1.
     n_cut = len(cut_sets)
-    cut_rows = [np.full(len(u), i) for i, u in enumerate(cut_sets)]
-    cut_cols = [n + np.asarray(u, int) for u in cut_sets]
-    cuts = sp.csr_matrix((-np.ones(sum(len(r) for r in cut_rows)),
+    pairs = [_cut_pair(u) for u in cut_sets]
+    cut_rows = [np.full(len(u), i) for i, (u, _) in enumerate(pairs)]
+    cut_cols = [n + u for u, _ in pairs]
+    cut_vals = [-a for _, a in pairs]
+    cuts = sp.csr_matrix((np.concatenate(cut_vals) if cut_vals else np.zeros(0),
                           (np.concatenate(cut_rows) if cut_rows else np.zeros(0, int),
                            np.concatenate(cut_cols) if cut_cols else np.zeros(0, int))),
                          shape=(n_cut, n + m))
@@ -445,22 +464,65 @@ def _mip_matrices(model: FewestModel, bounds: np.ndarray, cut_sets: list, tie_br
     return {"c": c, "A_eq": A_eq, "b_eq": model.b_eq, "A_ub": A_ub, "b_ub": b_ub, "lb": lo, "ub": hi}
 
 
+def _cut_pair(cut) -> tuple[np.ndarray, np.ndarray]:
+    """A cut as (units, coefficients): a bare unit array has coefficients one."""
+    if isinstance(cut, tuple):
+        return np.asarray(cut[0], np.int64), np.asarray(cut[1], float)
+    u = np.asarray(cut, np.int64)
+    return u, np.ones(len(u))
+
+
+def cut_value(cut, z: np.ndarray) -> float:
+    """Left-hand side ``sum a_k z_k`` of a cut (``>= 1`` when it holds)."""
+    u, a = _cut_pair(cut)
+    return float(a @ z[u])
+
+
+def knapsack_coefficients(separator, q: np.ndarray, units: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """Coefficients ``min(1, b_k U_k / g^T q)`` of a falling motion's cut.
+
+    ``b_k = max_v (-w_k(v)^T q)`` is the most a unit force at unit ``k``
+    can resist ``q`` (its worst corner).  Virtual work on ``q`` of any
+    equilibrium with forces ``f`` gives ``sum_k b_k f_k >= g^T q`` (the
+    contacts between parts only take work out, ``W_c^T q >= 0``); with
+    ``f_k <= U_k z_k``, ``sum_k b_k U_k z_k >= g^T q``, and for binary ``z``
+    each coefficient may be cut to 1 (one unit with ``b_k U_k >= g^T q``
+    meets the row alone).  So the row holds for every fixture the MIP
+    represents (an equilibrium within the per-unit bounds).  Coefficients
+    are never below :data:`MIN_CUT_COEF` (rounding up keeps the row valid).
+    """
+    gamma = float(separator.g @ q)
+    block = separator.blocking_amounts(q)[units]
+    return np.clip(block * bounds[units] / gamma, MIN_CUT_COEF, 1.0)
+
+
 def part_cut_sets(model: FewestModel, parts: list[int]) -> list[np.ndarray]:
     """The cover rows of :func:`needy_parts`: every unit of each part."""
     return [np.flatnonzero(model.unit_part == p) for p in parts]
 
 
+def _key(cut) -> bytes:
+    u, a = _cut_pair(cut)
+    return u.tobytes() + np.round(a, 9).tobytes()
+
+
 def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.ndarray,
                     cut_sets: list, tie_break_cols: np.ndarray, deadline: float | None,
-                    backend=None, rounds: int | None = None) -> tuple[list[np.ndarray], dict]:
+                    backend=None, rounds: int | None = None,
+                    closure: dict | None = None) -> tuple[list[np.ndarray], dict]:
     """Cover cuts from motions (:mod:`fixturing.core.motion_cuts`), found two ways.
 
+    0. For every part (``closure``: with the parts resting on it), the
+       motion of that group alone that falls and that the fewest units
+       block (:meth:`~fixturing.core.motion_cuts.MotionSeparator.local_fall`).
     1. For every unit ``u`` of the heuristic's answer: the motions left
        free when every other unit of the answer may hold fixels anywhere.
     2. Rounds of the MIP's LP relaxation with the cuts so far: the units
        of least ``z`` are closed while their ``z`` sum to less than a share
-       (:data:`RELAX_SHARES`) of one; a motion that no other unit blocks
-       gives a cut the relaxed solution violates.
+       (:data:`RELAX_SHARES`) of one, and a motion that no other unit
+       blocks gives a cut the relaxed solution violates; then every
+       group's local fall again, weighted against the units of large
+       ``z``.  Only cuts the relaxed solution violates are kept.
 
     Parameters
     ----------
@@ -477,6 +539,8 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
     backend : str or None
     rounds : int, optional
         Relaxation rounds (default :data:`CUT_ROUNDS`).
+    closure : dict, optional
+        :func:`resting_closure`.
 
     Returns
     -------
@@ -486,22 +550,27 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
     """
     rounds = CUT_ROUNDS if rounds is None else rounds
     pool = list(cut_sets)
-    keys = {np.asarray(u, np.int64).tobytes() for u in pool}
+    keys = {_key(u) for u in pool}
     stats = {"motion_cuts": 0, "falls": 0, "rocks": 0, "relaxation_rounds": 0, "relaxation_bound": None}
 
     def expired() -> bool:
         return deadline is not None and time.perf_counter() >= deadline
 
-    def add(found) -> int:
+    def add(found, z=None) -> int:
+        """Add the new cuts (with ``z``: only those it violates)."""
         new = 0
         for cut in found:
             if not len(cut.units):
                 continue  # nothing can block it: left to the MIP (infeasible) and verification
-            key = np.asarray(cut.units, np.int64).tobytes()
-            if key in keys:
+            units = np.asarray(cut.units, np.int64)
+            entry = units
+            if cut.kind == "falls" and KNAPSACK:
+                entry = (units, knapsack_coefficients(separator, cut.q, units, bounds))
+            key = _key(entry)
+            if key in keys or (z is not None and cut_value(entry, z) >= 1.0 - VIOLATION):
                 continue
             keys.add(key)
-            pool.append(np.asarray(cut.units, np.int64))
+            pool.append(entry)
             stats["motion_cuts"] += 1
             stats[cut.kind] += 1
             new += 1
@@ -510,6 +579,11 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
     if rounds <= 0:
         return pool, stats
     rng = np.random.default_rng(7)
+    # Each part with the parts resting on it, toppling alone (the rest held).
+    for group in (closure or {}).values():
+        if expired():
+            break
+        add(separator.local_fall(sorted(group)))
     units = np.asarray(heur.units, int)
     for u in units:
         if expired():
@@ -532,15 +606,16 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
         # violates (its units' z sum to less than that share).
         order = np.argsort(z, kind="stable")
         found = 0
-        for scale in WEIGHT_SCALES:
-            if expired():
-                break
-            found += add(separator.weighted_fall(scale * z))
         for share in RELAX_SHARES:
             if expired():
                 break
             n_closed = int(np.searchsorted(np.cumsum(z[order]), share, side="left"))
-            found += add(separator.cuts(np.sort(order[n_closed:]), directions=RELAX_DIRECTIONS, rng=rng))
+            found += add(separator.cuts(np.sort(order[n_closed:]), directions=RELAX_DIRECTIONS, rng=rng), z)
+        # Each group's fall again, now avoiding the units the relaxation leans on.
+        for group in (closure or {}).values():
+            if expired():
+                break
+            found += add(separator.local_fall(sorted(group), weights=1.0 + RELAX_WEIGHT * z), z)
         if not found:
             break
     return pool, stats

@@ -408,7 +408,10 @@ def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: flo
         gv = np.asarray(problem.assembly.gravity, float)
         sep = MotionSeparator(model, prob.wm, gv, problem.tol, problem.backend)
         cut_sets, cut_stats = fewest.motion_cut_pool(model, sep, heur, bounds, cut_sets, tie_cols,
-                                                     t_c + fewest.CUT_SHARE * limit, problem.backend)
+                                                     t_c + fewest.CUT_SHARE * limit, problem.backend,
+                                                     closure=fewest.resting_closure(
+                                                         problem.assembly, problem.contacts,
+                                                         prob.wm.row_of_part))
         cut_stats["cut_seconds"] = time.perf_counter() - t_c
         limit = end - reserve - time.perf_counter()
     if limit > budget.MIN_SOLVE_SECONDS:

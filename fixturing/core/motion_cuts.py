@@ -70,6 +70,8 @@ EPS_BLOCK = -1e-9
 FALL_MARGIN = 2.0
 #: Rocking cuts need the random functionals this many times verification's thresholds.
 ROCK_MARGIN = 2.0
+#: A local falling motion keeps at least this share of its largest fall.
+LOCAL_FRACTION = 0.5
 #: Seeds of the random functionals of zero_work_parts and nonlevel_zero_work.
 SEED_ZERO_WORK = 12345
 SEED_NONLEVEL = 2024
@@ -114,6 +116,7 @@ class MotionSeparator:
         self.model = model
         self.backend = backend
         self.g = np.asarray(wm.g, float)
+        self.row_of_part = dict(wm.row_of_part)
         nq = len(self.g)
         self.nq = nq
         self.VT = model.vertex_cols.T.tocsr()
@@ -137,6 +140,12 @@ class MotionSeparator:
         self.thr_zw = ROCK_MARGIN * max(tol.zero_work, tol.moving_part) * float(np.abs(self.t_zw).sum())
         self.m_fall = FALL_MARGIN * np.sqrt(nq) * tol.lp_feasibility * float(np.linalg.norm(self.g))
 
+    def blocking_amounts(self, q: np.ndarray) -> np.ndarray:
+        """Per unit, ``max(0, max_v -w_k(v)^T q)``: how far its worst corner opposes ``q``."""
+        low = np.full(self.model.n_units, np.inf)
+        np.minimum.at(low, self.vertex_unit, self.VT @ q)
+        return np.maximum(-low, 0.0)
+
     def blocking_units(self, q: np.ndarray) -> np.ndarray:
         """Units with a corner (or sample) whose column has ``w^T q < EPS_BLOCK``."""
         vals = self.VT @ q
@@ -149,27 +158,42 @@ class MotionSeparator:
         is_open[np.asarray(open_units, int)] = True
         return sp.vstack([self.base, -self.VT[np.flatnonzero(is_open[self.vertex_unit])]], format="csr")
 
-    def weighted_fall(self, weights: np.ndarray) -> list[MotionCut]:
-        """A falling motion that the units of large weight block little.
+    def local_fall(self, moving: list, weights: np.ndarray | None = None) -> list[MotionCut]:
+        """A falling motion of the parts ``moving`` only that few units block.
 
-        Maximises ``g^T q - sum_k weights_k s_k`` with ``s_k >= -w_k(v)^T q``
-        at every corner ``v`` of unit ``k`` (how far it blocks), so that
-        the cut's units are mostly of small weight (e.g. the relaxed
-        ``z``).
+        First the largest fall ``g^T q`` of those parts (all others held
+        still); then, keeping at least :data:`LOCAL_FRACTION` of it, the
+        motion that minimises ``sum_k weights_k s_k``, ``s_k`` how far unit
+        ``k`` blocks it (``s_k >= -w_k(v)^T q`` at every corner).  A part
+        stack that topples about one edge of its support thus gives a cut
+        of the units that can push it back, not of every unit above.
         """
-        m = self.model.n_units
+        nq, m = self.nq, self.model.n_units
+        hi = np.zeros(nq)
+        for p in moving:
+            r0 = self.row_of_part.get(p)
+            if r0 is not None:
+                hi[r0:r0 + 6] = 1.0
+        if not hi.any():
+            return []
+        first = lp.solve(-self.g, A_ub=self.base, b_ub=np.zeros(self.base.shape[0]), lb=-hi, ub=hi,
+                         backend=self.backend)
+        if not (first.ok and first.x is not None) or float(self.g @ first.x) <= self.m_fall / LOCAL_FRACTION:
+            return []
+        gamma = LOCAL_FRACTION * float(self.g @ first.x)
         nv = self.VT.shape[0]
         S = sp.csr_matrix((-np.ones(nv), (np.arange(nv), self.vertex_unit)), shape=(nv, m))
         A = sp.vstack([sp.hstack([self.base, sp.csr_matrix((self.base.shape[0], m))]),
-                       sp.hstack([-self.VT, S])], format="csr")
-        c = np.r_[-self.g, np.asarray(weights, float)]
-        res = lp.solve(c, A_ub=A, b_ub=np.zeros(A.shape[0]), lb=np.r_[-np.ones(self.nq), np.zeros(m)],
-                       ub=np.r_[np.ones(self.nq), np.full(m, np.inf)], backend=self.backend)
-        if res.ok and res.x is not None:
-            q = res.x[:self.nq]
-            if float(self.g @ q) > self.m_fall:
-                return [MotionCut(self.blocking_units(q), "falls", q)]
-        return []
+                       sp.hstack([-self.VT, S]),
+                       sp.hstack([sp.csr_matrix(-self.g[None, :]), sp.csr_matrix((1, m))])], format="csr")
+        b = np.r_[np.zeros(A.shape[0] - 1), -gamma]
+        w = np.ones(m) if weights is None else np.asarray(weights, float)
+        res = lp.solve(np.r_[np.zeros(nq), w], A_ub=A, b_ub=b, lb=np.r_[-hi, np.zeros(m)],
+                       ub=np.r_[hi, np.full(m, np.inf)], backend=self.backend)
+        q = res.x[:nq] if res.ok and res.x is not None else first.x
+        if float(self.g @ q) <= self.m_fall:
+            q = first.x
+        return [MotionCut(self.blocking_units(q), "falls", q)]
 
     def cuts(self, open_units: np.ndarray, directions: int = 0, rng=None) -> list[MotionCut]:
         """Cuts from motions that no point of any open unit blocks.

@@ -622,39 +622,57 @@ def print_targets(results: list[dict]) -> None:
 # --------------------------------------------------------------------------
 
 
-def bench_mip(sizes: list[int], time_limit: float) -> list[dict]:
+def bench_mip(sizes: list[int], time_limit: float, compare: bool = False) -> list[dict]:
+    """Fewest fixels on the toppling tower; ``compare``: each size without and with the motion cuts."""
+    from fixturing.core import fewest
+
     results = []
+    rounds_default = fewest.CUT_ROUNDS
     for n in sizes:
         asm, res, between, cand, t_an, t_cand = prepare(tower(n, topple=True))
-        settings = SynthesisSettings(mode="gravity", fewest=True, time_limit=time_limit)
-        # As fixture --fewest: the time limit is the synthesis' deadline.
-        with run_deadline(time_limit):
-            syn, t_verify = run_synthesis(asm, res, between, cand, settings)
-        mip = [s for s in syn.solves if s.get("integers")]
-        m = mip[0] if mip else {}
-        heur = [s for s in syn.solves if "rounding" in str(s.get("lp"))]
-        row = {"n": n, "parts": len(asm.parts), "verdict": res.verdict, "regions": len(cand.regions),
-               "candidates_seconds": t_cand, "mip_seconds": m.get("seconds"), "mip_status": m.get("status"),
-               "variables": m.get("variables"), "integers": m.get("integers"), "rows": m.get("rows"),
-               "synthesis_seconds": syn.seconds, "fixels": len(syn.fixels), "lp_fixels": syn.lp_fixel_count,
-               "mip_gap": float(syn.mip_gap), "verified": bool(syn.ok), "message": syn.message,
-               "heuristic_seconds": heur[0]["seconds"] if heur else None,
-               "heuristic_steps": heur[0].get("steps") if heur else None,
-               "start_fixels": m.get("start_fixels"), "cuts": m.get("cuts"),
-               "cpu_synthesis": CPU.get("synthesis"),
-               "time_limit": time_limit, "solves": syn.solves}
-        results.append(row)
-        emit(f"  MIP tower N={n}: {row['regions']} regions, {fmt(row['mip_seconds'])} s, "
-             f"{row['fixels']} fixels (LP {row['lp_fixels']})")
+        for rounds in ((0, rounds_default) if compare else (rounds_default,)):
+            fewest.CUT_ROUNDS = rounds
+            try:
+                results.append(_mip_row(n, asm, res, between, cand, t_cand, time_limit))
+            finally:
+                fewest.CUT_ROUNDS = rounds_default
+            results[-1]["motion_cuts_on"] = rounds > 0
     return results
 
 
+def _mip_row(n, asm, res, between, cand, t_cand, time_limit) -> dict:
+    """One fewest-fixel synthesis of a prepared tower, as a result row."""
+    settings = SynthesisSettings(mode="gravity", fewest=True, time_limit=time_limit)
+    # As fixture --fewest: the time limit is the synthesis' deadline.
+    with run_deadline(time_limit):
+        syn, t_verify = run_synthesis(asm, res, between, cand, settings)
+    mip = [s for s in syn.solves if s.get("integers")]
+    m = mip[0] if mip else {}
+    heur = [s for s in syn.solves if "rounding" in str(s.get("lp"))]
+    row = {"n": n, "parts": len(asm.parts), "verdict": res.verdict, "regions": len(cand.regions),
+           "candidates_seconds": t_cand, "mip_seconds": m.get("seconds"), "mip_status": m.get("status"),
+           "variables": m.get("variables"), "integers": m.get("integers"), "rows": m.get("rows"),
+           "synthesis_seconds": syn.seconds, "fixels": len(syn.fixels), "lp_fixels": syn.lp_fixel_count,
+           "mip_gap": float(syn.mip_gap), "verified": bool(syn.ok), "message": syn.message,
+           "heuristic_seconds": heur[0]["seconds"] if heur else None,
+           "heuristic_steps": heur[0].get("steps") if heur else None,
+           "start_fixels": m.get("start_fixels"), "cuts": m.get("cuts"),
+           "cut_seconds": m.get("cut_seconds"), "relaxation_bound": m.get("relaxation_bound"),
+           "lower_bound": m.get("lower_bound"),
+           "cpu_synthesis": CPU.get("synthesis"),
+           "time_limit": time_limit, "solves": syn.solves}
+    emit(f"  MIP tower N={n}: {row['regions']} regions, {fmt(row['mip_seconds'])} s, "
+         f"{row['fixels']} fixels (LP {row['lp_fixels']}), gap {row['mip_gap']:.3f}")
+    return row
+
+
 def print_mip(results: list[dict]) -> None:
-    headers = ["N", "regions", "binaries", "heuristic s", "start fixels", "MIP s", "status", "total s",
-               "CPU s", "fixels", "fixels LP", "gap", "verified"]
-    rows = [[r["n"], r["regions"], r["integers"], r.get("heuristic_seconds"), r.get("start_fixels"),
-             r["mip_seconds"], r["mip_status"], r["synthesis_seconds"], r.get("cpu_synthesis"),
-             r["fixels"], r["lp_fixels"], r["mip_gap"], r["verified"]] for r in results]
+    headers = ["N", "motion cuts", "regions", "binaries", "heuristic s", "start fixels", "cuts", "cut s", "MIP s", "status",
+               "total s", "CPU s", "fixels", "fixels LP", "lower bound", "gap", "verified"]
+    rows = [[r["n"], "on" if r.get("motion_cuts_on", True) else "off", r["regions"], r["integers"], r.get("heuristic_seconds"), r.get("start_fixels"),
+             r.get("cuts"), r.get("cut_seconds"), r["mip_seconds"], r["mip_status"], r["synthesis_seconds"],
+             r.get("cpu_synthesis"), r["fixels"], r["lp_fixels"], r.get("lower_bound"), r["mip_gap"],
+             r["verified"]] for r in results]
     limit = results[0]["time_limit"] if results else 0
     emit(table(f"Fewest fixels (MIP, gravity mode, toppling tower, time limit {limit:g} s; "
                "total includes the plain LP run for comparison)", headers, rows))
@@ -783,6 +801,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="sizes of the analysis benchmark (default: the sizes plus 10000 in a full run)")
     ap.add_argument("--mip-sizes", type=int, nargs="+", default=[2, 5, 10, 20, 50, 60],
                     help="tower sizes of the fewest-fixel benchmark")
+    ap.add_argument("--mip-compare", action="store_true",
+                    help="run each MIP size without and then with the motion cuts")
     ap.add_argument("--mip-time-limit", type=float, default=None, help="MIP time limit in s (default 30, the CLI's; quick 5)")
     ap.add_argument("--budget", type=float, default=60.0,
                     help="seconds a non-gravity mode at N >= 1000 may take (estimated from the gravity run)")
@@ -828,7 +848,7 @@ def main(argv: list[str] | None = None) -> int:
         printers.append(lambda res=res: print_synthesis(res))
     if "mip" in parts:
         emit("Running the fewest-fixel benchmark ...")
-        res = bench_mip(mip_sizes, mip_limit)
+        res = bench_mip(mip_sizes, mip_limit, args.mip_compare)
         (out / "mip.json").write_text(json.dumps({"environment": env, "results": res}, indent=1, default=str))
         printers.append(lambda res=res: print_mip(res))
     if "friction" in parts:

@@ -56,6 +56,9 @@ MAX_PARTS_FOR_LOADS = 4000
 CUT_ROUNDS = 30
 #: Each relaxation round closes the units of least z up to these sums of z.
 RELAX_SHARES = (0.95, 0.5, 0.2)
+#: Cut rounds stop after this many rounds that raise the bound by less than STALL.
+STALL_ROUNDS = 2
+STALL = 1e-3
 #: Weight of a unit's relaxed ``z`` (plus one) in a round's local falls.
 RELAX_WEIGHT = 100.0
 #: A cut found in a round is kept when the relaxed solution misses it by this much.
@@ -512,17 +515,21 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
                     closure: dict | None = None) -> tuple[list[np.ndarray], dict]:
     """Cover cuts from motions (:mod:`fixturing.core.motion_cuts`), found two ways.
 
-    0. For every part (``closure``: with the parts resting on it), the
+    1. For every part (``closure``: with the parts resting on it), the
        motion of that group alone that falls and that the fewest units
        block (:meth:`~fixturing.core.motion_cuts.MotionSeparator.local_fall`).
-    1. For every unit ``u`` of the heuristic's answer: the motions left
-       free when every other unit of the answer may hold fixels anywhere.
     2. Rounds of the MIP's LP relaxation with the cuts so far: the units
        of least ``z`` are closed while their ``z`` sum to less than a share
        (:data:`RELAX_SHARES`) of one, and a motion that no other unit
        blocks gives a cut the relaxed solution violates; then every
        group's local fall again, weighted against the units of large
        ``z``.  Only cuts the relaxed solution violates are kept.
+
+    Falling motions' rows get :func:`knapsack_coefficients`.  The first
+    way gets at most half of the time to ``deadline``, so that a
+    relaxation (and its bound) is solved.  The rounds stop when the
+    bound exceeds the heuristic's count less one, or stalls
+    (:data:`STALL_ROUNDS`).
 
     Parameters
     ----------
@@ -580,15 +587,13 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
         return pool, stats
     rng = np.random.default_rng(7)
     # Each part with the parts resting on it, toppling alone (the rest held).
+    t0 = time.perf_counter()
+    half = None if deadline is None else t0 + 0.5 * (deadline - t0)
     for group in (closure or {}).values():
-        if expired():
+        if half is not None and time.perf_counter() >= half:
             break
         add(separator.local_fall(sorted(group)))
-    units = np.asarray(heur.units, int)
-    for u in units:
-        if expired():
-            break
-        add(separator.cuts(units[units != u], rng=rng))
+    stalls = 0
     for _ in range(rounds):
         if expired():
             break
@@ -599,7 +604,14 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
         if not res.ok or res.x is None:
             break
         stats["relaxation_rounds"] += 1
+        prev = stats["relaxation_bound"]
         stats["relaxation_bound"] = float(res.objective)
+        # Stop when the bound meets the heuristic's count, or stalls.
+        if res.objective > len(heur.units) - 1 + 1e-6:
+            break
+        stalls = stalls + 1 if prev is not None and res.objective < prev + STALL else 0
+        if stalls >= STALL_ROUNDS:
+            break
         z = np.maximum(res.x[len(model.c):], 0.0)
         # Close the units of least z while their sum stays below a share of
         # one: a motion that no open unit blocks gives a cut this solution

@@ -181,15 +181,21 @@ class MotionSeparator:
         if not (first.ok and first.x is not None) or float(self.g @ first.x) <= self.m_fall / LOCAL_FRACTION:
             return []
         gamma = LOCAL_FRACTION * float(self.g @ first.x)
-        nv = self.VT.shape[0]
-        S = sp.csr_matrix((-np.ones(nv), (np.arange(nv), self.vertex_unit)), shape=(nv, m))
-        A = sp.vstack([sp.hstack([self.base, sp.csr_matrix((self.base.shape[0], m))]),
-                       sp.hstack([-self.VT, S]),
-                       sp.hstack([sp.csr_matrix(-self.g[None, :]), sp.csr_matrix((1, m))])], format="csr")
+        # Only the units of moving parts can block (the others' columns see q = 0).
+        mine = np.isin(self.model.unit_part, np.asarray(list(moving), np.int64))
+        units = np.flatnonzero(mine)
+        rows = np.flatnonzero(mine[self.vertex_unit])
+        local = np.full(m, -1)
+        local[units] = np.arange(len(units))
+        nv, mu = len(rows), len(units)
+        S = sp.csr_matrix((-np.ones(nv), (np.arange(nv), local[self.vertex_unit[rows]])), shape=(nv, mu))
+        A = sp.vstack([sp.hstack([self.base, sp.csr_matrix((self.base.shape[0], mu))]),
+                       sp.hstack([-self.VT[rows], S]),
+                       sp.hstack([sp.csr_matrix(-self.g[None, :]), sp.csr_matrix((1, mu))])], format="csr")
         b = np.r_[np.zeros(A.shape[0] - 1), -gamma]
-        w = np.ones(m) if weights is None else np.asarray(weights, float)
-        res = lp.solve(np.r_[np.zeros(nq), w], A_ub=A, b_ub=b, lb=np.r_[-hi, np.zeros(m)],
-                       ub=np.r_[hi, np.full(m, np.inf)], backend=self.backend)
+        w = np.ones(mu) if weights is None else np.asarray(weights, float)[units]
+        res = lp.solve(np.r_[np.zeros(nq), w], A_ub=A, b_ub=b, lb=np.r_[-hi, np.zeros(mu)],
+                       ub=np.r_[hi, np.full(mu, np.inf)], backend=self.backend)
         q = res.x[:nq] if res.ok and res.x is not None else first.x
         if float(self.g @ q) <= self.m_fall:
             q = first.x

@@ -185,28 +185,16 @@ def test_joint_fewest_under_a_run_deadline_gets_only_the_time_left():
     assert joint or "left no time" in syn.message
 
 
-def _verified_supports(asm, between, problem, prob, model, cols, subsets):
-    """The units that carry the fixels of every subset whose restricted LP gives a verified fixture."""
-    base, nr, sbase, ns = cols
-    thr = problem.tol.fixel_force
-    out = []
-    for units in subsets:
-        r = model.restricted(np.asarray(units, int), None, None)
-        if not (r.ok and r.x is not None):
-            continue
-        fixels = fixel_lp._merge_new(fixel_lp._extract(prob, r.x, base, nr, sbase, ns, thr), [], problem.tol)
-        fixels = fixel_lp.gravity_forces(problem, fixels, [])
-        if verify(asm, between, fixels, problem.candidates, problem.tol, problem.cases).ok:
-            out.append(model.support(r.x, thr))
-    return out
-
-
 def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration():
     from itertools import combinations
 
     from fixturing.core.motion_cuts import MotionSeparator
 
-    asm = _tower(3, step=4.0)
+    # Two stacks of three boxes, 4 mm further out each: each topples, so
+    # every fixture needs at least one fixel on each stack.
+    boxes = [box_part(f"{t}{k}", (10, 10, 10), (x0 + 4.0 * k, 0, 10 * k), mass=1.0)
+             for t, x0 in (("A", 0.0), ("B", 100.0)) for k in range(3)]
+    asm = Assembly([_floor(1000)] + boxes)
     settings = SynthesisSettings(mode="gravity", fewest=True)
     res, between, cand, problem = _problem(asm, settings)
     assert res.verdict == "unstable"
@@ -219,22 +207,46 @@ def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration():
     sep = MotionSeparator(model, prob.wm, np.asarray(asm.gravity, float), problem.tol)
     n, nr = len(model.c), cols[1]
     tie = np.arange(n - 2 * nr, n)
-    pool, stats = fewest.motion_cut_pool(model, sep, heur, bounds, [], tie, None, None)
+    closure = fewest.resting_closure(asm, between, prob.wm.row_of_part)
+    pool, stats = fewest.motion_cut_pool(model, sep, heur, bounds, [], tie, None, None, closure=closure)
     assert stats["motion_cuts"] == len(pool) > 0
-    # Every unit set of one or two units, and random ones of three to six.
+    # Unit sets: one on each stack (every pair across), and random ones of three to five.
+    on_a = [k for k in range(model.n_units) if asm.parts[model.unit_part[k]].name.startswith("A")]
+    on_b = [k for k in range(model.n_units) if asm.parts[model.unit_part[k]].name.startswith("B")]
     rng = np.random.default_rng(3)
-    subsets = [c for k in (1, 2) for c in combinations(range(model.n_units), k)]
-    subsets += [rng.choice(model.n_units, k, replace=False) for k in rng.integers(3, 7, size=60)]
-    supports = _verified_supports(asm, between, problem, prob, model, cols, subsets)
-    assert supports, "no verified fixture among the enumerated unit sets"
-    for sup in supports:
+    subsets = [(a, b) for a in on_a for b in on_b if rng.random() < 0.5]
+    subsets += [(k,) for k in range(model.n_units)]
+    subsets += [rng.choice(model.n_units, k, replace=False) for k in rng.integers(3, 6, size=60)]
+    subsets += list(combinations(heur.units, max(1, len(heur.units) - 1)))
+    thr = problem.tol.fixel_force
+    verified = 0
+    for units in subsets:
+        r = model.restricted(np.asarray(units, int), None, None)
+        if not (r.ok and r.x is not None):
+            continue
+        fixels = fixel_lp._merge_new(fixel_lp._extract(prob, r.x, *cols, thr), [], problem.tol)
+        fixels = fixel_lp.gravity_forces(problem, fixels, [])
+        if not verify(asm, between, fixels, problem.candidates, problem.tol, problem.cases).ok:
+            continue
+        verified += 1
+        sup = model.support(r.x, thr)
+        z = np.zeros(model.n_units)
+        z[sup] = 1.0
+        within = bool(np.all(model.unit_forces(r.x) <= bounds * (1 + 1e-9)))
         for cut in pool:
-            assert np.intersect1d(sup, cut).size, (sup, cut)
-    # The cuts' relaxation never claims more fixels than the fewest verified
-    # fixture has (its objective adds a small force cost to the count).
-    assert np.ceil(stats["relaxation_bound"] - 0.01) <= min(len(s) for s in supports)
-    # ... while it is stronger than the relaxation without them.
+            u, a = fewest._cut_pair(cut)
+            # Cover: some unit of the cut holds a fixel of every verified fixture ...
+            assert np.intersect1d(sup, u).size, (sup, u)
+            # ... and the knapsack row holds for every one within the bounds.
+            if within:
+                assert fewest.cut_value(cut, z) >= 1.0 - 1e-9
+    assert verified >= 10
+    # The relaxation with the cuts proves that two fixels are needed; without them it does not.
     arr = fewest._mip_matrices(model, bounds, [], tie)
     plain = lp.solve(arr["c"], A_eq=arr["A_eq"], b_eq=arr["b_eq"], A_ub=arr["A_ub"], b_ub=arr["b_ub"],
                      lb=arr["lb"], ub=arr["ub"])
-    assert plain.ok and stats["relaxation_bound"] > plain.objective + 0.1
+    arr = fewest._mip_matrices(model, bounds, pool, tie)
+    cut = lp.solve(arr["c"], A_eq=arr["A_eq"], b_eq=arr["b_eq"], A_ub=arr["A_ub"], b_ub=arr["b_ub"],
+                   lb=arr["lb"], ub=arr["ub"])
+    assert plain.ok and cut.ok
+    assert plain.objective < 1.5 < 2.0 - 1e-6 <= cut.objective

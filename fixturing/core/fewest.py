@@ -19,7 +19,11 @@ This module makes the problem easier in four ways:
 3. **Cuts.**  A part that cannot stand even when all its neighbours are
    held rigidly needs a fixel of its own: ``sum z >= 1`` over its units.
    These rows are valid for every fixture and lift the MIP's lower bound
-   to the number of such parts.
+   to the number of such parts.  More generally every motion that falls
+   (or rocks without work) with no contact between parts resisting it
+   must be blocked by some fixel: :mod:`fixturing.core.motion_cuts` turns
+   such motions into cover rows, with knapsack coefficients from virtual
+   work (:func:`motion_cut_pool`, :func:`knapsack_coefficients`).
 4. **Deadline.**  The MIP gets what is left of the time limit; when none is
    left, the heuristic's answer stands.
 
@@ -63,10 +67,12 @@ STALL = 1e-3
 RELAX_WEIGHT = 100.0
 #: A cut found in a round is kept when the relaxed solution misses it by this much.
 VIOLATION = 1e-6
-#: Falling motions' cuts get the knapsack coefficients (else all ones).
-KNAPSACK = True
+#: Falling motions' cuts get the knapsack coefficients (else all ones).  Off:
+#: on the toppling towers they did not raise the bound over the plain cover
+#: rows, and HiGHS took four to five times longer to close a 119-region MIP.
+KNAPSACK = False
 #: Smallest coefficient of a knapsack cut.
-MIN_CUT_COEF = 1e-6
+MIN_CUT_COEF = 1e-3
 #: Share of the MIP's time the cut rounds may use.
 CUT_SHARE = 0.4
 #: Random non-level functionals tried per relaxation round.
@@ -525,7 +531,8 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
        group's local fall again, weighted against the units of large
        ``z``.  Only cuts the relaxed solution violates are kept.
 
-    Falling motions' rows get :func:`knapsack_coefficients`.  The first
+    With :data:`KNAPSACK`, falling motions' rows get
+    :func:`knapsack_coefficients`.  The first
     way gets at most half of the time to ``deadline``, so that a
     relaxation (and its bound) is solved.  The rounds stop when the
     bound exceeds the heuristic's count less one, or stalls

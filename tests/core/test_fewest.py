@@ -185,7 +185,8 @@ def test_joint_fewest_under_a_run_deadline_gets_only_the_time_left():
     assert joint or "left no time" in syn.message
 
 
-def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration():
+def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration(monkeypatch):
+    from dataclasses import replace
     from itertools import combinations
 
     from fixturing.core.motion_cuts import MotionSeparator
@@ -210,6 +211,12 @@ def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration():
     closure = fewest.resting_closure(asm, between, prob.wm.row_of_part)
     pool, stats = fewest.motion_cut_pool(model, sep, heur, bounds, [], tie, None, None, closure=closure)
     assert stats["motion_cuts"] == len(pool) > 0
+    # Knapsack rows, with bounds of a tenth of the carried load (never below
+    # 1.5 times the heuristic's forces), so that some coefficients fall below 1.
+    monkeypatch.setattr(fewest, "KNAPSACK", True)
+    tight = fewest.unit_bounds(model, {p: 0.1 * v / fewest.LOAD_FACTOR for p, v in loads.items()}, heur, 1e6)
+    knap, _ = fewest.motion_cut_pool(model, sep, heur, tight, [], tie, None, None, closure=closure)
+    assert any(isinstance(c, tuple) and np.any(c[1] < 1) for c in knap)
     # Unit sets: one on each stack (every pair across), and random ones of three to five.
     on_a = [k for k in range(model.n_units) if asm.parts[model.unit_part[k]].name.startswith("A")]
     on_b = [k for k in range(model.n_units) if asm.parts[model.unit_part[k]].name.startswith("B")]
@@ -218,8 +225,11 @@ def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration():
     subsets += [(k,) for k in range(model.n_units)]
     subsets += [rng.choice(model.n_units, k, replace=False) for k in rng.integers(3, 6, size=60)]
     subsets += list(combinations(heur.units, max(1, len(heur.units) - 1)))
+    # The heuristic's units with one to three others (equilibria within the tight bounds).
+    subsets += [np.union1d(heur.units, rng.choice(model.n_units, k, replace=False))
+                for k in rng.integers(1, 4, size=30)]
     thr = problem.tol.fixel_force
-    verified = 0
+    verified = within = 0
     for units in subsets:
         r = model.restricted(np.asarray(units, int), None, None)
         if not (r.ok and r.x is not None):
@@ -230,17 +240,25 @@ def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration():
             continue
         verified += 1
         sup = model.support(r.x, thr)
-        z = np.zeros(model.n_units)
-        z[sup] = 1.0
-        within = bool(np.all(model.unit_forces(r.x) <= bounds * (1 + 1e-9)))
-        for cut in pool:
-            u, a = fewest._cut_pair(cut)
-            # Cover: some unit of the cut holds a fixel of every verified fixture ...
+        # Cover: some unit of every cut holds a fixel of every verified fixture ...
+        for cut in pool + knap:
+            u, _ = fewest._cut_pair(cut)
             assert np.intersect1d(sup, u).size, (sup, u)
-            # ... and the knapsack row holds for every one within the bounds.
-            if within:
-                assert fewest.cut_value(cut, z) >= 1.0 - 1e-9
-    assert verified >= 10
+    # The knapsack rows hold for every equilibrium within their bounds
+    # (verified or not): the restricted LPs with the bounds on the forces.
+    bounded = replace(model, hi=model.hi.copy())
+    for k, fc in enumerate(model.force_cols):
+        bounded.hi[fc] = tight[k]
+    for units in subsets:
+        r = bounded.restricted(np.asarray(units, int), None, None)
+        if not (r.ok and r.x is not None):
+            continue
+        within += 1
+        z = np.zeros(model.n_units)
+        z[np.asarray(units, int)] = 1.0
+        for cut in knap:
+            assert fewest.cut_value(cut, z) >= 1.0 - 1e-9, (units, cut)
+    assert verified >= 10 and within >= 10, (verified, within)
     # The relaxation with the cuts proves that two fixels are needed; without them it does not.
     arr = fewest._mip_matrices(model, bounds, [], tie)
     plain = lp.solve(arr["c"], A_eq=arr["A_eq"], b_eq=arr["b_eq"], A_ub=arr["A_ub"], b_ub=arr["b_ub"],

@@ -591,7 +591,8 @@ def _fixture_quality(res, between, syn, backend, loads=()):
     contacts = between + [f.contact() for f in syn.fixels] + elem
     fr = res.assembly.friction
     q = fixture_quality(res.assembly, contacts, detail=False, loads=per_part or None, backend=backend,
-                        mu=contact_coefficients(res.assembly.parts, contacts, fr), edges=fr.edges)
+                        mu=contact_coefficients(res.assembly.parts, contacts, fr), edges=fr.edges,
+                        tol=res.tolerances)
     res.timings["quality"] = time.perf_counter() - t0
     return q
 

@@ -166,7 +166,7 @@ def closure_path(source, *, parts: Sequence[str] = (), fixels=None, fixed: Seque
         per_part.setdefault(asm.index(ld.part), []).append((ld.name or f"load {k}", ld.force,
                                                              ld.moment, ld.at))
     q = fixture_quality(asm, contacts, parts=idx, mu=friction, edges=cone_edges, backend=backend,
-                        loads=per_part or None)
+                        loads=per_part or None, tol=run.analysis.tolerances)
     return ClosureRun(run, fx, where, q)
 
 

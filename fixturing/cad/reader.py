@@ -18,6 +18,7 @@ It puts together the three steps, each in its own module:
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
@@ -154,7 +155,8 @@ def read(source: Any, options: ReadOptions | None = None) -> Reading:
     again through a link to its container get path names such as
     ``Link.Part.Box``.  Solids of a STEP or BREP file are ``Solid1`` ..
     ``SolidN`` in file order; STEP solids are labelled with their product
-    names (``SolidK`` where one product holds several solids).  An open
+    names (``name#1``, ``name#2`` ... where one product holds several
+    solids; see :func:`product_labels`).  An open
     document that was saved at the path given is read as it is, not
     reopened.
     """
@@ -288,17 +290,89 @@ def _read_step(path: str, options: ReadOptions) -> Reading:
             shapes = [o.Shape for o in doc.Objects if hasattr(o, "Shape")]
             what = describe_nonsolid(Part.makeCompound(shapes)) if shapes else ""
             raise InputError(f"{os.path.basename(path)} has no solids ({what or 'empty'})") from None
-        labels = [r.label for r in found]
+        known = {str(o.Label) for o in doc.Objects}
+        labels = product_labels([_product_name(r, known) for r in found])
         records = []
-        for k, rec in enumerate(found, start=1):
-            name = f"Solid{k}"
-            label = name if labels.count(rec.label) > 1 else rec.label  # one product, many solids
-            records.append(SolidRecord(obj=None, solid=rec.solid, name=name, label=label,
+        for k, (rec, label) in enumerate(zip(found, labels), start=1):
+            records.append(SolidRecord(obj=None, solid=rec.solid, name=f"Solid{k}", label=label,
                                        subpath="", volume=rec.volume))
         return _finish_shapes(records, found, options)
     finally:
         params.SetBool("UseLinkGroup", saved)
         documents.close_opened_since(before)
+
+
+#: Labels FreeCAD's STEP importer gives a shape that has no name of its own:
+#: its shape type, with FreeCAD's numeric suffix when repeated (``SOLID001``).
+_SHAPE_TYPE_LABEL = re.compile(r"(COMPOUND|COMPSOLID|SOLID|SHELL|FACE|WIRE|EDGE|VERTEX|SHAPE)\d*")
+#: FreeCAD's suffix that makes a repeated label unique (``Bracket001``).
+_UNIQUE_SUFFIX = re.compile(r"(.*\D)(\d{3})")
+
+
+def _product_name(rec: SolidRecord, known: set[str]) -> str:
+    """The STEP product a solid belongs to, as the importer named it.
+
+    A product with one shape is imported as that shape, labelled with the
+    product's name; a product with several representations (a solid and a
+    wireframe) or several solids becomes an ``App::Part`` holding them.  An
+    unnamed shape there is labelled with its shape type (``SOLID``) and takes
+    the label of the innermost container above it.  FreeCAD makes labels
+    unique by replacing its trailing digits with a three-digit number
+    (FreeCAD 1.0 labels the two solids of product ``Bracket`` ``Bracket`` and
+    ``Bracket001``, their container ``Bracket002``; ``Rod1`` repeated is
+    ``Rod002``): such a label reads as the label it was made from when that
+    is another label of the import (``known``) without a three-digit suffix.
+    """
+    def stem(label: str) -> str:
+        m = _UNIQUE_SUFFIX.fullmatch(label)
+        if not m:
+            return label
+        base = m.group(1).rstrip("0123456789")
+        firsts = [k for k in known if k != label and k.rstrip("0123456789") == base
+                  and not _UNIQUE_SUFFIX.fullmatch(k)]
+        return min(firsts, key=lambda k: (len(k), k)) if firsts else label
+
+    label = str(rec.label or "")
+    if label and not _SHAPE_TYPE_LABEL.fullmatch(label):
+        return stem(label)
+    for obj in reversed(tuple(rec.chain)[:-1]):
+        outer = str(getattr(obj, "Label", "") or "")
+        if outer and not _SHAPE_TYPE_LABEL.fullmatch(outer):
+            return stem(outer)
+    return label
+
+
+def product_labels(products: Sequence[str]) -> list[str]:
+    """Labels of STEP solids from their products' names.
+
+    A product that holds one solid gives its name as it is; solids that
+    share a product name (the solids of one product, or products of one
+    name) are ``name#1``, ``name#2``, ... in file order.
+    A solid without any name is ``SolidK`` (its position in the file, from 1).
+
+    Parameters
+    ----------
+    products : sequence of str
+        Product name of each solid, in file order ("" where unknown).
+
+    Returns
+    -------
+    list of str
+    """
+    counts: dict[str, int] = {}
+    for name in products:
+        counts[name] = counts.get(name, 0) + 1
+    seen: dict[str, int] = {}
+    out = []
+    for k, name in enumerate(products, start=1):
+        if not name:
+            out.append(f"Solid{k}")
+        elif counts[name] == 1:
+            out.append(name)
+        else:
+            seen[name] = seen.get(name, 0) + 1
+            out.append(f"{name}#{seen[name]}")
+    return out
 
 
 __all__ = [
@@ -309,5 +383,6 @@ __all__ = [
     "ReadOptions",
     "Reading",
     "SolidRecord",
+    "product_labels",
     "read",
 ]

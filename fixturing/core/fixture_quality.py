@@ -18,6 +18,7 @@ from .closure import MARGIN_TOL, RANK_TOL, ClosureResult, closure, contact_wrenc
 from .margins import GravityMargins, frictional_contacts, gravity_margins, part_point_contacts
 from .wrench import build_wrench
 from .model import Assembly, Contact
+from .tolerance import Tolerances
 from .quality import Epsilon, ExpectedForce, epsilon_l1, epsilon_linf, expected_force
 
 #: Largest number of movable parts for which a fixture run reports its quality.
@@ -117,6 +118,7 @@ def fixture_quality(
     loads: dict | None = None,
     detail: bool = True,
     backend: str | None = None,
+    tol: Tolerances | None = None,
 ) -> FixtureQuality:
     """Closure, epsilons, margins (and expected force) of a fixture.
 
@@ -138,6 +140,11 @@ def fixture_quality(
     detail : bool
         ``False`` (fixture runs) leaves out the words for parts not in
         closure and the load factors: about 30 small LPs fewer.
+    backend : str, optional
+        LP backend.
+    tol : Tolerances, optional
+        The run's tolerances (``support_edge`` decides a centre of mass on
+        its support polygon's edge).
 
     Returns
     -------
@@ -163,7 +170,7 @@ def fixture_quality(
             ef = expected_force(cw, named, backend)
         out.append(PartQuality(p, cl, e1, einf, L, len(pcs), ef))
     margins = gravity_margins(assembly, contacts, mus, edges=edges, load_factors=detail,
-                              backend=backend)
+                              backend=backend, tol=tol)
     return FixtureQuality(out, margins, float(max(mus, default=0.0)), edges,
                           sorted({n for v in (loads or {}).values() for n, *_ in v}),
                           assembly_closure(assembly, contacts, mus, edges=edges, backend=backend))

@@ -29,6 +29,7 @@ from .closure import PointContact
 from .friction import cone_edges
 from .geometry import plane_axes
 from .model import Assembly, Contact
+from .tolerance import Tolerances
 from .wrench import build_wrench
 
 #: Largest tilt reported: beyond 89.9 degrees the margin is given as 90.
@@ -223,15 +224,16 @@ def load_factor(assembly: Assembly, contacts: list[Contact], part: int, mu=0.0, 
     return out[0], out[1]
 
 
-def support_margin(assembly: Assembly, contacts: list[Contact], part: int) -> float | None:
+def support_margin(assembly: Assembly, contacts: list[Contact], part: int,
+                   tol: Tolerances | None = None) -> float | None:
     """Signed distance (mm) of the centre of mass to the edge of the support polygon.
 
     The support polygon is the convex hull, projected along gravity, of the
     contact points on ``part`` (from fixed parts and fixels) whose force
     points within :data:`SUPPORT_ANGLE_DEG` of straight up.  Positive when
     the projected centre of mass is inside, 0 when it is on the edge (to
-    round-off of the coordinates); ``None`` when nothing carries the part
-    from below.
+    round-off of the coordinates: ``Tolerances.support_edge``); ``None``
+    when nothing carries the part from below.
     """
     from shapely.geometry import MultiPoint, Point
 
@@ -252,7 +254,7 @@ def support_margin(assembly: Assembly, contacts: list[Contact], part: int) -> fl
     # A distance at round-off of the points' coordinates is on the edge
     # (a ball on one point support: 1e-14 mm is neither inside nor outside).
     scale = max(float(np.abs(pc - com).max()), 1.0)
-    return 0.0 if abs(d) <= 1e-9 * scale else float(d)
+    return 0.0 if abs(d) <= (tol or Tolerances()).support_edge * scale else float(d)
 
 
 def supporting_points(assembly: Assembly, contacts: list[Contact], part: int) -> np.ndarray:
@@ -333,11 +335,12 @@ class GravityMargins:
 
 
 def gravity_margins(assembly: Assembly, contacts: list[Contact], mu=0.0, *, edges: int = 8,
-                    load_factors: bool = True, backend: str | None = None) -> GravityMargins:
+                    load_factors: bool = True, backend: str | None = None,
+                    tol: Tolerances | None = None) -> GravityMargins:
     """Tilt margin, load factors (unless ``load_factors`` is False) and support margins."""
     tilt = tilt_margin(assembly, contacts, mu, edges=edges, backend=backend)
     lf = {p: (load_factor(assembly, contacts, p, mu, edges=edges, backend=backend)
               if load_factors else (math.nan, math.nan))
           for p in assembly.movable}
-    sm = {p: support_margin(assembly, contacts, p) for p in assembly.movable}
+    sm = {p: support_margin(assembly, contacts, p, tol) for p in assembly.movable}
     return GravityMargins(tilt, lf, sm)

@@ -438,10 +438,22 @@ def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: 
     ``q``: each part's vertical velocity and its rotation about the two
     horizontal axes.  The test does not depend on the world axes.
     """
+    return nonlevel_motion(wm, down, backend, solves, tol) is not None
+
+
+def nonlevel_motion(wm: WrenchModel, down: np.ndarray, backend=None, solves: list | None = None,
+                    tol: Tolerances | None = None) -> np.ndarray | None:
+    """A zero-work motion that is not level, or None (see :func:`nonlevel_zero_work`).
+
+    Returns
+    -------
+    ndarray or None
+        The motion ``q`` in the rows of ``wm`` (``|q| <= 1``).
+    """
     tol = tol or Tolerances()
     nq = len(wm.g)
     if nq == 0:
-        return False
+        return None
     down = down / max(np.linalg.norm(down), 1e-300)
     h1, h2 = plane_axes(down)
     rows, cols, vals = [], [], []
@@ -467,8 +479,8 @@ def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: 
         if solves is not None:
             solves.append(_stat("non-level", res))
         if res.ok and -res.objective > tol.zero_work * np.abs(t).sum():
-            return True
-    return False
+            return np.asarray(res.x, float)
+    return None
 
 
 def _axis_word(vec: np.ndarray, tol: Tolerances) -> str:

@@ -85,7 +85,43 @@ def synthesize(
     seq = fixel_lp.lp_sequence(problem, settings, shared=settings.shared_cases)
     if seq.failed:
         return _no_fixture(problem, settings, seq, t_start)
-    return _finish(problem, settings, seq.fixels, seq.solves, t_start)
+    result = _finish(problem, settings, seq.fixels, seq.solves, t_start)
+    if not result.ok and settings.mode == "gravity" and problem.assembly.frictionless:
+        result = _block_zero_work(problem, settings, result, t_start)
+    return result
+
+
+def _block_zero_work(problem: FixelProblem, settings: SynthesisSettings, failed: SynthesisResult,
+                     t_start: float) -> SynthesisResult:
+    """Gravity mode: a load case along each zero-work motion the fixels leave, then again.
+
+    See :mod:`fixturing.core.mechanisms`.  The first verified fixture is
+    returned (a note says how many motions were blocked); else ``failed``
+    with the extra solves.
+    """
+    from .mechanisms import MAX_BLOCKED, blocking_case
+
+    cases, solves, fixels = list(problem.cases), list(failed.solves), failed.rejected
+    for k in range(1, MAX_BLOCKED + 1):
+        left = budget.remaining()
+        if left is not None and left <= 0:
+            break
+        g = blocking_case(problem.assembly, problem.contacts, fixels, problem.gravity,
+                          settings.disturbance, problem.tol, problem.backend)
+        if g is None:
+            break
+        cases.append((f"zero-work motion {k}", g))
+        seq = fixel_lp.lp_sequence(replace(problem, cases=cases), settings, shared=settings.shared_cases)
+        solves += seq.solves
+        if seq.failed:
+            break
+        tried = _finish(problem, settings, seq.fixels, solves, t_start)
+        if tried.ok:
+            motions = "a zero-work motion" if k == 1 else f"{k} zero-work motions"
+            return replace(tried, message=f"{tried.message} (with locators against {motions} that the "
+                                          "gravity fixels left free)")
+        fixels = tried.rejected
+    return replace(failed, solves=solves, seconds=time.perf_counter() - t_start)
 
 
 def _fewest_else_lp(problem: FixelProblem, settings: SynthesisSettings, t_start: float) -> SynthesisResult:

@@ -74,6 +74,11 @@ class Tolerances:
     region_slack : float
         Verification accepts a fixel this fraction of its part's size (at
         least 1 mm) outside its region's boundary.
+    support_edge : float
+        A centre of mass whose distance to its support polygon's edge is at
+        most this fraction of the support points' spread (at least 1 mm) is
+        on the edge: a ball on one point support is 1e-14 mm from it,
+        neither inside nor outside.
     element_width : float
         A line or plane element needs a candidate region at least this
         fraction of its part's size wide (no plate on a sliver).
@@ -142,6 +147,7 @@ class Tolerances:
     support_force: float = 1e-6
     lock_rank: float = 1e-6
     element_width: float = 1e-3
+    support_edge: float = 1e-9
 
     def resolved(self, model_size: float) -> "Tolerances":
         """Fill in the size-relative defaults for a model of ``model_size`` mm.

@@ -165,6 +165,11 @@ def test_nist_ctc01_plate_is_one_part_that_falls(tmp_path):
     assert proc.returncode == 0, proc.stderr
     data = json.loads(out.read_text())
     (part,) = data["parts"]
+    # the STEP product's name, not the importer's label of its unnamed solid ("SOLID")
+    assert part["label"] == "nist_ctc_01_asme1_rd"
+    assert data["fixels"] and {f["label"] for f in data["fixels"]} == {"nist_ctc_01_asme1_rd"}
+    assert "fixel 1: nist_ctc_01_asme1_rd.Face" in proc.stdout
+    assert "SOLID" not in proc.stdout
     assert part["mass_kg"] == pytest.approx(7850e-9 * part["volume_mm3"], rel=1e-6)
     assert 100 < part["mass_kg"] < 130  # the 115 kg plate the issue names
     assert data["verdict_before"] == "unstable" and data["fixture_found"]
@@ -174,3 +179,43 @@ def test_nist_ctc01_plate_is_one_part_that_falls(tmp_path):
     weight = part["mass_kg"] * 9.80665
     assert total[2] == pytest.approx(weight, rel=1e-3)
     assert np.hypot(total[0], total[1]) < 1e-3 * weight
+
+
+def test_freecad1_crank_slider_gravity_fixture_verifies():
+    """Gravity mode on the crank-slider used to exit 3: "SliderRod can move without work".
+
+    The saved linkage is tilted by 1.2 degrees and its joints are not
+    modelled: SliderRod rests on Base at one point and hangs from the
+    connecting rod's pin, so the gravity-only fixels (on ConnectingRod and
+    Crank) left it a swing about the pin's tilted axis that costs no work to
+    first order.  Synthesis now adds a load case along that motion; the
+    fixture verifies, and an independent stability run with the fixels agrees.
+    """
+    from fixturing import api
+    from fixturing.core.stability import analyze
+
+    run = api.fixture_path(CRANK, mode="gravity")
+    syn = run.synthesis
+    assert syn is not None and syn.ok and syn.verification.ok, syn.message
+    assert "zero-work motion" in syn.message
+    res = run.analysis
+    asm = res.assembly
+    slider = asm.index("SliderRod")
+    assert any(f.part == slider for f in syn.fixels)  # the swing is stopped on the rod itself
+    between = [c for c in res.contacts if c.b >= 0]
+    contacts = between + [f.contact() for f in syn.fixels]
+    st = analyze(asm, contacts, res.tolerances, min_mu=False)
+    assert st.verdict == "stable"
+    # The forces from the fixed Base and from the fixels carry the three moving
+    # parts' weight (contacts among the moving parts cancel in the sum).
+    fixed = {k for k, p in enumerate(asm.parts) if p.fixed}
+    total = np.zeros(3)
+    for col, ci in enumerate(st.wrench.point_contact):  # one column per contact point
+        c = contacts[ci]
+        if c.b in fixed or c.b < 0:  # from Base or a fixel, on the moving part a
+            total += st.forces[col] * c.normal
+        elif c.a in fixed:
+            total -= st.forces[col] * c.normal
+    weight = sum(asm.parts[p].mass for p in asm.movable) * 9.80665
+    assert total[2] == pytest.approx(weight, rel=1e-4)
+    assert np.hypot(total[0], total[1]) < 1e-4 * weight

@@ -11,6 +11,7 @@ from fixturing.core.margins import gravity_margins, load_factor, support_margin,
 from fixturing.core.model import Assembly
 from fixturing.core.pipeline import run_analysis
 from fixturing.core.polyhedron import box_part
+from fixturing.core.tolerance import Tolerances
 
 
 
@@ -62,6 +63,12 @@ def test_support_margin_is_the_distance_of_the_com_to_the_support_edge():
     # COM over the floor's edge (x = 200), up to round-off: on the edge, not "outside".
     asm, cts = _box_on_floor(x0=150.0 + 3e-14)
     assert support_margin(asm, cts, 1) == 0.0
+    # The round-off band is the tolerance object's: without it the 3e-14 mm shows.
+    raw = support_margin(asm, cts, 1, Tolerances(support_edge=0.0))
+    assert raw != 0.0 and abs(raw) < 1e-12
+    asm, cts = _box_on_floor(x0=150.05)  # 0.05 mm outside, inside a 1e-2 band of the 50 mm spread
+    assert support_margin(asm, cts, 1) == pytest.approx(-0.05, abs=1e-9)
+    assert support_margin(asm, cts, 1, Tolerances(support_edge=1e-2)) == 0.0
 
 
 def test_load_factor_of_a_supported_box_is_unbounded_above():

@@ -86,11 +86,17 @@ def test_incline_needs_mg_sin30(incline):
 def test_gravity_mode_single_fixel_is_rejected_as_pivot(incline):
     # One fixel on the downhill face balances gravity but the box can turn
     # about it without work: verification must not call that a fixture.
+    # Synthesis then adds locators against that turn (core/mechanisms.py).
+    from fixturing.core.verification import verify
+
     asm, tol, contacts, cand, syn = _run(incline, mode="gravity")
+    assert syn.ok and len(syn.fixels) >= 2, syn.message
+    assert "zero-work motion" in syn.message
     assert syn.total_force == pytest.approx(asm.parts[1].mass * G * 0.5, rel=1e-6)
-    assert len(syn.rejected) == 1 and syn.fixels == []  # never shown as a fixture
-    assert not syn.ok
-    assert "without work" in syn.message
+    pivot = max(syn.fixels, key=lambda f: f.force)  # the gravity LP's fixel, alone
+    ver = verify(asm, contacts, [pivot], cand, tol)
+    assert not ver.ok and "without work" in "; ".join(ver.messages)
+    _check_fixels(asm, tol, contacts, cand, syn)
 
 
 def test_parametric_and_vertex_forms_agree(incline):

@@ -19,6 +19,7 @@ PACKAGE = ROOT / "fixturing"
 LAYERS = {
     "fixturing.core": 0,
     "fixturing.dependencies": 0,  # standard library only: InitGui and tools/install.py use it
+    "fixturing.interrupts": 0,  # standard library only: cad and the CLI hold back Ctrl-C with it
     "fixturing.cad": 1,
     "fixturing.report": 1,
     "fixturing.api": 2,

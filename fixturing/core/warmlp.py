@@ -111,7 +111,10 @@ class SharedMatrixLP:
         # The same limit a fresh solve would get (and never past the run's deadline).
         nnz = int(self.A_eq.nnz + (0 if self.A_ub is None else self.A_ub.nnz))
         limit = budget.solve_seconds(len(self.c), nnz, requested=limit)
-        self._h.setOptionValue("time_limit", float(limit))
+        # HiGHS compares its time limit with the model's run clock, which
+        # keeps counting over all runs of one Highs object: the limit of
+        # this solve starts from the time already run.
+        self._h.setOptionValue("time_limit", float(limit) + float(self._h.getRunTime()))
         res = self._run()
         res.seconds = time.perf_counter() - t0
         n_ub = 0 if self.A_ub is None else self.A_ub.shape[0]

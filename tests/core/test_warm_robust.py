@@ -126,3 +126,23 @@ def test_default_sequence_warm_equals_rebuilt(name, make, mode):
     if lp.has_qp():
         fixel_lps = [s for s in warm.solves if s["lp"] != "gravity-forces"]
         assert [s.get("warm_start") for s in fixel_lps] == [False] + [True] * (len(fixel_lps) - 1)
+
+
+def test_each_warm_solve_gets_its_own_time_limit():
+    """HiGHS' run clock keeps counting over the runs of one model: a later
+    case must not stop at a limit the earlier cases have used up."""
+    rng = np.random.default_rng(7)
+    m, n = 100, 400
+    A = rng.random((m, n))
+    rhs = [A @ rng.random(n) for _ in range(4)]
+    model = SharedMatrixLP(rng.random(n) + 1.0, A_eq=A)
+    if not model.warm:
+        pytest.skip("warm start needs highspy")
+    for b in rhs[:3]:
+        assert model.solve(b).status == lp.OPTIMAL
+    # Half the time the model has run so far: ample for one warm solve.
+    model.time_limit = 0.5 * model._h.getRunTime()
+    last = model.solve(rhs[3])
+    assert last.status == lp.OPTIMAL, last.detail
+    assert last.iterations > 0
+    np.testing.assert_allclose(A @ last.x, rhs[3], atol=1e-7 * np.abs(rhs[3]).max())

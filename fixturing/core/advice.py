@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from . import budget
 from .model import Assembly, Contact
 from .regions import RegionSettings, build_candidates
 
@@ -80,9 +81,13 @@ def no_fixture_advice(assembly: Assembly, contacts: list[Contact], gap: float,
     base = _open_faces(assembly, contacts, gap, settings, parts, clearance_used)
     for f in CLEARANCE_STEPS:
         c = clearance_used * f
-        more = _open_faces(assembly, contacts, gap, settings, parts, c) - base
-        if more > 0:
-            out.append(f"with --clearance {c:.3g} mm, {more} more face(s) of these parts are open to a fixel: try it")
+        more = None if base is None else _open_faces(assembly, contacts, gap, settings, parts, c)
+        if more is None:
+            out.append("the time limit left no time to try smaller clearances")
+            break
+        if more - base > 0:
+            out.append(f"with --clearance {c:.3g} mm, {more - base} more face(s) of these parts "
+                       "are open to a fixel: try it")
             break
     else:
         out.append("a smaller --clearance opens no further face of these parts")
@@ -93,8 +98,14 @@ def no_fixture_advice(assembly: Assembly, contacts: list[Contact], gap: float,
     return out
 
 
-def _open_faces(assembly, contacts, gap, settings, parts, clearance) -> int:
+def _open_faces(assembly, contacts, gap, settings, parts, clearance) -> int | None:
+    """Faces of ``parts`` open to a fixel with this clearance (None: the time limit cut it short)."""
+    left = budget.remaining()
+    if left is not None and left <= 0:
+        return None
     cand = build_candidates(assembly, contacts, gap, replace(settings, clearance=max(clearance, 1e-6)))
+    if cand.cut_short:
+        return None
     faces = {(r.part, r.face) for r in cand.regions if r.part in parts}
     faces |= {(s.part, s.face) for s in cand.samples if s.part in parts}
     return len(faces)

@@ -176,6 +176,30 @@ def remaining() -> float | None:
     return None if end is None else end - time.perf_counter()
 
 
+#: Share of the time left that the candidate regions may take: the fixel
+#: LPs, the MIP and the verification need the rest.
+CANDIDATE_SHARE = 0.5
+
+
+def stage_end(share: float) -> float | None:
+    """When a stage given ``share`` of the time left should stop.
+
+    Parameters
+    ----------
+    share : float
+        Fraction (0..1] of :func:`remaining`.
+
+    Returns
+    -------
+    float or None
+        A ``time.perf_counter()`` value, or None without a run deadline.
+    """
+    left = remaining()
+    if left is None:
+        return None
+    return time.perf_counter() + max(left, 0.0) * share
+
+
 class Deadline:
     """An overall budget for a sequence of checks.
 

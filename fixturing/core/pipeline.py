@@ -469,6 +469,8 @@ def run_fixture(assembly: Assembly, options: FixtureOptions | None = None, *,
     cand = build_candidates(res.assembly, between, res.tolerances.gap, options.regions,
                             tol=res.tolerances)
     t_cand = time.perf_counter() - t0
+    if cand.cut_short:
+        res.warnings.append("time limit: " + cand.cut_short)
 
     def advice(unheld: list[int]) -> list[str]:
         clr = options.regions.clearance
@@ -479,6 +481,8 @@ def run_fixture(assembly: Assembly, options: FixtureOptions | None = None, *,
     if res.assembly.movable and not cand.regions and not cand.samples:
         # No face is open for fixels: no fixture exists (exit 3), for the reason given.
         reasons = sorted(set(cand.excluded.values())) or ["no faces"]
+        if cand.cut_short:
+            reasons = [cand.cut_short, *(r for r in reasons if r != "no faces")]
         res.timings["candidates"] = t_cand
         syn = SynthesisResult(
             ok=False, mode=options.synthesis.mode, fewest=options.synthesis.fewest, fixels=[],

@@ -10,14 +10,17 @@ sampled candidate points with their normals (Wolter & Trinkle, sec. 4).
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from shapely.geometry import LineString, MultiPoint, MultiPolygon, Point, Polygon
+import shapely
+from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from shapely.geometry import box as shp_box
 from shapely.ops import unary_union
 from shapely.validation import make_valid
 
+from . import budget
 from .errors import InputError
 from .geometry import hull_2d
 from .names import find_parts
@@ -90,6 +93,8 @@ class CandidateSet:
     regions: list[Region] = field(default_factory=list)
     samples: list[SamplePoint] = field(default_factory=list)
     excluded: dict[str, str] = field(default_factory=dict)
+    #: Empty, or why some faces were not visited (the run's time limit).
+    cut_short: str = ""
 
 
 @dataclass
@@ -219,21 +224,84 @@ def _near_parts(bboxes: np.ndarray, box: np.ndarray, skip: int) -> np.ndarray:
     return np.nonzero(hit)[0]
 
 
-def _rings3d(part: Part) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """All outer rings of a part's planar faces, stacked (cached on the part).
+@dataclass
+class _FaceIndex:
+    """A part's face data as arrays, for vectorised rejection tests (cached on the part).
 
-    Returns the points (m, 3), the start offset of each face's ring (f + 1)
-    and the face normals (f, 3).
+    Attributes
+    ----------
+    pts : (m, 3) array
+        The outer rings of the planar faces, stacked.
+    starts : (f + 1,) int array
+        Start of each planar face's ring in ``pts``.
+    normals, origins : (f, 3) arrays
+        Outward normals and plane origins of the planar faces.
+    centres, halves : (f, 3) arrays
+        Centre and half-size of each planar face's outer-ring bounding box.
+    position : dict
+        ``id(face)`` to its position in ``part.planar_faces``.
+    st_lo, st_hi : (f, 2) arrays
+        Bounding box of each planar face's outer ring in its own plane.
+    curved : list of CurvedFace
+        The part's curved faces that have sample points.
+    curved_centres, curved_halves : (c, 3) arrays
+        Centre and half-size of their sample points' bounding boxes.
     """
-    cache = getattr(part, "_ring_cache", None)
+
+    pts: np.ndarray
+    starts: np.ndarray
+    normals: np.ndarray
+    origins: np.ndarray
+    centres: np.ndarray
+    halves: np.ndarray
+    position: dict
+    st_lo: np.ndarray
+    st_hi: np.ndarray
+    curved: list
+    curved_centres: np.ndarray
+    curved_halves: np.ndarray
+    polygons: dict = field(default_factory=dict)
+
+    def polygon(self, part: Part, k: int):
+        """The shapely polygon of planar face ``k`` (outer ring and holes), built once."""
+        poly = self.polygons.get(k)
+        if poly is None:
+            poly = self.polygons[k] = _face_polygon(part.planar_faces[k])
+        return poly
+
+
+def _face_index(part: Part) -> _FaceIndex:
+    """The :class:`_FaceIndex` of a part (built once, cached on the part)."""
+    cache = getattr(part, "_face_index", None)
     if cache is None:
-        rings = [f.vertices3d() for f in part.planar_faces]
+        faces = part.planar_faces
+        rings = [f.vertices3d() for f in faces]
         starts = np.cumsum([0] + [len(r) for r in rings])
         pts = np.vstack(rings) if rings else np.zeros((0, 3))
-        normals = np.array([f.normal for f in part.planar_faces]).reshape(-1, 3)
-        cache = (pts, starts, normals)
-        object.__setattr__(part, "_ring_cache", cache)
+        normals = np.array([f.normal for f in faces]).reshape(-1, 3)
+        origins = np.array([f.origin for f in faces]).reshape(-1, 3)
+        lo = np.array([r.min(0) for r in rings]).reshape(-1, 3)
+        hi = np.array([r.max(0) for r in rings]).reshape(-1, 3)
+        st_lo = np.array([f.outer.min(0) for f in faces]).reshape(-1, 2)
+        st_hi = np.array([f.outer.max(0) for f in faces]).reshape(-1, 2)
+        curved = [cf for cf in part.curved_faces if len(cf.points)]
+        c_lo = np.array([cf.points.min(0) for cf in curved]).reshape(-1, 3)
+        c_hi = np.array([cf.points.max(0) for cf in curved]).reshape(-1, 3)
+        cache = _FaceIndex(pts, starts, normals, origins, (lo + hi) / 2, (hi - lo) / 2,
+                           {id(f): k for k, f in enumerate(faces)}, st_lo, st_hi, curved,
+                           (c_lo + c_hi) / 2, (c_hi - c_lo) / 2)
+        object.__setattr__(part, "_face_index", cache)
     return cache
+
+
+def _ring_extent(pts: np.ndarray, starts: np.ndarray, faces: np.ndarray, n: np.ndarray,
+                 base: float) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest and largest ``n . x - base`` over the rings of ``faces`` (a gather, no loop)."""
+    lengths = starts[faces + 1] - starts[faces]
+    offsets = np.cumsum(lengths) - lengths
+    idx = np.arange(int(lengths.sum())) + np.repeat(starts[faces] - offsets, lengths)
+    v = pts[idx] @ n - base
+    return np.minimum.reduceat(v, offsets), np.maximum.reduceat(v, offsets)
 
 
 def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: float, gap: float,
@@ -241,7 +309,10 @@ def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: floa
     """Union of the projections of other parts lying in the approach slab.
 
     A solid's shadow is covered by the shadows of its faces that are not
-    parallel to the approach direction, so only those are projected.
+    parallel to the approach direction, so only those are projected.  Only
+    faces whose bounding box meets the approach prism's can shade the face
+    (a point of the slab above the face lies in the prism), so the others
+    are rejected by one vector test before any projection.
     """
     n = face.normal
     base = float(n @ face.origin)
@@ -249,29 +320,37 @@ def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: floa
     near = list(_near_parts(bboxes, prism_box, part_idx)) + [part_idx]  # overhangs of its own
     for j in near:
         other = assembly.parts[j]
-        pts, starts, normals = _rings3d(other)
-        if len(pts):
-            d = pts @ n - base
-            tilt = np.abs(normals @ n)
-            for k in range(len(starts) - 1):
-                if tilt[k] < tol.unit_zero or (j == part_idx and other.planar_faces[k] is face):
-                    continue  # edge-on (no area in the shadow), or the face itself
-                dk = d[starts[k]:starts[k + 1]]
-                if dk.max() < gap or dk.min() > clearance:
-                    continue  # entirely outside the approach slab
-                P = pts[starts[k]:starts[k + 1]]
-                if dk.min() < gap or dk.max() > clearance:
-                    P = _clip_polygon_slab(P, n, base, gap, clearance)
-                if len(P) >= 3:
-                    poly = Polygon(face.to_plane(P))
-                    if poly.area > 0:
-                        shapes.append(poly)
-        for cf in other.curved_faces:
-            dc = cf.points @ n - base
-            inside = (dc > gap) & (dc <= clearance)
-            if np.count_nonzero(inside) >= 1:
-                st = face.to_plane(cf.points[inside])
-                shapes.append(MultiPoint(st).convex_hull.buffer(max(cf.radius * 0.3, gap)))
+        fx = _face_index(other)
+        if len(fx.normals):
+            # Bounding-box range along n: a face outside the slab here is outside it exactly.
+            dc, reach = fx.centres @ n - base, fx.halves @ np.abs(n)
+            slack = _SLACK * (1.0 + np.abs(dc) + reach)
+            ks = np.nonzero((dc + reach >= gap - slack) & (dc - reach <= clearance + slack)
+                            & (np.abs(fx.normals @ n) >= tol.unit_zero))[0]  # edge-on: no area
+            if j == part_idx:
+                ks = ks[ks != fx.position.get(id(face), -1)]  # not the face itself
+            if len(ks):
+                dmin, dmax = _ring_extent(fx.pts, fx.starts, ks, n, base)
+                keep = (dmax >= gap) & (dmin <= clearance)  # else entirely outside the approach slab
+                for k, lo, hi in zip(ks[keep], dmin[keep], dmax[keep]):
+                    P = fx.pts[fx.starts[k]:fx.starts[k + 1]]
+                    if lo < gap or hi > clearance:
+                        P = _clip_polygon_slab(P, n, base, gap, clearance)
+                    if len(P) >= 3:
+                        poly = Polygon(face.to_plane(P))
+                        if poly.area > 0:
+                            shapes.append(poly)
+        if fx.curved:
+            dc, reach = fx.curved_centres @ n - base, fx.curved_halves @ np.abs(n)
+            slack = _SLACK * (1.0 + np.abs(dc) + reach)
+            for c in np.nonzero((dc + reach > gap - slack) & (dc - reach <= clearance + slack))[0]:
+                cf = fx.curved[c]
+                d = cf.points @ n - base
+                inside = (d > gap) & (d <= clearance)
+                if np.count_nonzero(inside) >= 1:
+                    st = face.to_plane(cf.points[inside])
+                    hull = shapely.convex_hull(shapely.multipoints(st))
+                    shapes.append(hull.buffer(max(cf.radius * 0.3, gap)))
     if not shapes:
         return None
     try:
@@ -384,6 +463,14 @@ def build_candidates(
 ) -> CandidateSet:
     """Candidate regions and sample points for fixels.
 
+    Under a run deadline (:func:`fixturing.core.budget.run_deadline`) the
+    stage takes at most :data:`fixturing.core.budget.CANDIDATE_SHARE` of the
+    time left: the faces are then visited spread over the parts and over
+    each part's surface (so that a partial set still surrounds them), and
+    when time runs out the faces not visited are left out and
+    ``CandidateSet.cut_short`` says so.  The regions found are those a full
+    run finds on the same faces, in the same order.
+
     Parameters
     ----------
     assembly : Assembly
@@ -410,60 +497,106 @@ def build_candidates(
         by_part.setdefault(c.a, []).append(c)
         if c.b >= 0 and c.b != c.a:
             by_part.setdefault(c.b, []).append(c)
+    # One work item per face, in the order of the result: (part, planar?, face).
+    items: list[tuple[int, bool, PlanarFace | CurvedFace]] = []
     for i in assembly.movable:
         part = assembly.parts[i]
         if i in forbid_parts:
-            cs.excluded[part.name] = "part forbidden"
+            items.append((i, True, None))
             continue
-        for face in part.planar_faces:
-            key = f"{part.name}.{face.name}"
-            if (i, face.name) in forbid_faces:
-                cs.excluded[key] = "face forbidden"
-                continue
-            if not _approach_ok(face.normal, settings.approach):
-                cs.excluded[key] = "approach direction not allowed"
-                continue
-            face_poly = _face_polygon(face)
-            open_poly = face_poly
-            patches = _contact_patches(face, i, by_part.get(i, []), gap, tol)
-            if patches is not None:
-                open_poly = open_poly.difference(patches)
-            ring3 = face.vertices3d()
-            prism = np.r_[ring3.min(0), ring3.max(0)]
-            far = ring3 + face.normal * clearance
-            prism = np.r_[np.minimum(prism[:3], far.min(0)), np.maximum(prism[3:], far.max(0))]
-            shadow = _shadow(face, i, assembly, clearance, gap, tol, prism, bboxes)
-            if shadow is not None:
-                open_poly = open_poly.difference(shadow)
-            size = float(np.sqrt(max(face_poly.area, 0.0)))
-            shrink = settings.tip_radius + settings.margin * size
-            if shrink > 0:
-                open_poly = open_poly.buffer(-shrink, join_style=2)
-            if open_poly.is_empty or open_poly.area <= (gap * gap):
-                cs.excluded[key] = "no open, reachable area left" + (
-                    f" after shrinking by the tip radius {settings.tip_radius:g} mm"
-                    if settings.tip_radius > 0 else "")
-                continue
-            for piece in convex_pieces(open_poly, tol.convexity):
-                piece, ring = _ccw(piece)
-                if len(ring) < 3 or piece.area <= gap * gap:
-                    continue
-                c2 = np.asarray(piece.centroid.coords)[0]
-                origin = face.to_global(c2[None])[0]
-                ring = ring - c2
-                cs.regions.append(Region(
-                    part=i, face=face.name, origin=origin, normal=-face.normal,
-                    e1=face.e1, e2=face.e2, polygon=ring, halfplanes=_halfplanes(ring),
-                    area=float(piece.area),
-                ))
-        for cf in part.curved_faces:
-            key = f"{part.name}.{cf.name}"
-            if (i, cf.name) in forbid_faces:
-                cs.excluded[key] = "face forbidden"
-                continue
-            cs.samples.extend(_curved_samples(assembly, i, cf, by_part.get(i, []), gap, clearance,
-                                              settings, bboxes))
+        items.extend((i, True, f) for f in part.planar_faces)
+        items.extend((i, False, f) for f in part.curved_faces)
+    end = budget.stage_end(budget.CANDIDATE_SHARE)
+    done: list[tuple[list, list, dict] | None] = [None] * len(items)
+    visited = 0
+    for k in (range(len(items)) if end is None else _spread_order(items)):
+        if end is not None and time.perf_counter() > end:
+            break
+        i, planar, face = items[k]
+        part = assembly.parts[i]
+        if face is None:
+            done[k] = ([], [], {part.name: "part forbidden"})
+        elif (i, face.name) in forbid_faces:
+            done[k] = ([], [], {f"{part.name}.{face.name}": "face forbidden"})
+        elif planar:
+            done[k] = _face_regions(assembly, i, face, by_part.get(i, []), gap, clearance,
+                                    settings, tol, bboxes)
+        else:
+            done[k] = ([], _curved_samples(assembly, i, face, by_part.get(i, []), gap, clearance,
+                                           settings, bboxes), {})
+        visited += 1
+    for item in done:
+        if item is not None:
+            cs.regions.extend(item[0])
+            cs.samples.extend(item[1])
+            cs.excluded.update(item[2])
+    if visited < len(items):
+        cs.cut_short = (f"candidate regions: the time limit stopped the stage after {visited} of "
+                        f"{len(items)} faces; fixels were sought on those faces only")
     return cs
+
+
+def _spread_order(items: list) -> list[int]:
+    """Item indices taking the parts in turn, each part's faces in bit-reversed order.
+
+    Any prefix then covers every part, and each part's faces evenly (face
+    numbers follow the surface, so a plain prefix would cover one side).
+    """
+    by_part: dict[int, list[int]] = {}
+    for k, item in enumerate(items):
+        by_part.setdefault(item[0], []).append(k)
+    queues = []
+    for ks in by_part.values():
+        bits = max(1, (len(ks) - 1).bit_length())
+        rev = sorted(range(len(ks)), key=lambda r: int(format(r, f"0{bits}b")[::-1], 2))
+        queues.append([ks[r] for r in rev])
+    order = []
+    for r in range(max((len(q) for q in queues), default=0)):
+        order.extend(q[r] for q in queues if r < len(q))
+    return order
+
+
+def _face_regions(assembly: Assembly, i: int, face: PlanarFace, contacts: list[Contact], gap: float,
+                  clearance: float, settings: RegionSettings, tol: Tolerances,
+                  bboxes: np.ndarray) -> tuple[list[Region], list, dict[str, str]]:
+    """The regions of one planar face, or why it has none."""
+    key = f"{assembly.parts[i].name}.{face.name}"
+    if not _approach_ok(face.normal, settings.approach):
+        return [], [], {key: "approach direction not allowed"}
+    face_poly = _face_polygon(face)
+    open_poly = face_poly
+    patches = _contact_patches(face, i, contacts, gap, tol)
+    if patches is not None:
+        open_poly = open_poly.difference(patches)
+    ring3 = face.vertices3d()
+    prism = np.r_[ring3.min(0), ring3.max(0)]
+    far = ring3 + face.normal * clearance
+    prism = np.r_[np.minimum(prism[:3], far.min(0)), np.maximum(prism[3:], far.max(0))]
+    shadow = _shadow(face, i, assembly, clearance, gap, tol, prism, bboxes)
+    if shadow is not None:
+        open_poly = open_poly.difference(shadow)
+    size = float(np.sqrt(max(face_poly.area, 0.0)))
+    shrink = settings.tip_radius + settings.margin * size
+    if shrink > 0:
+        open_poly = open_poly.buffer(-shrink, join_style=2)
+    if open_poly.is_empty or open_poly.area <= (gap * gap):
+        return [], [], {key: "no open, reachable area left" + (
+            f" after shrinking by the tip radius {settings.tip_radius:g} mm"
+            if settings.tip_radius > 0 else "")}
+    out = []
+    for piece in convex_pieces(open_poly, tol.convexity):
+        piece, ring = _ccw(piece)
+        if len(ring) < 3 or piece.area <= gap * gap:
+            continue
+        c2 = np.asarray(piece.centroid.coords)[0]
+        origin = face.to_global(c2[None])[0]
+        ring = ring - c2
+        out.append(Region(
+            part=i, face=face.name, origin=origin, normal=-face.normal,
+            e1=face.e1, e2=face.e2, polygon=ring, halfplanes=_halfplanes(ring),
+            area=float(piece.area),
+        ))
+    return out, [], {}
 
 
 def _typical_size(assembly: Assembly) -> float:
@@ -489,15 +622,37 @@ def _curved_samples(assembly, i, cf: CurvedFace, contacts, gap, clearance, setti
 
 def _ray_blocked(assembly: Assembly, i: int, p: np.ndarray, n: np.ndarray, clearance: float,
                  gap: float, bboxes: np.ndarray) -> bool:
-    """True if the segment from p along n for the clearance meets another part's faces."""
+    """True if the segment from p along n for the clearance meets another part's faces.
+
+    The planes the segment clearly does not cross, and the faces whose
+    in-plane bounding box the crossing point clearly misses, are rejected
+    by vector tests; the faces left get the exact test.
+    """
     q0, q1 = p + n * gap * 2, p + n * clearance
     for j in _near_parts(bboxes, np.r_[np.minimum(q0, q1), np.maximum(q0, q1)], i):
         other = assembly.parts[j]
-        for f in other.planar_faces:
-            d0, d1 = (q0 - f.origin) @ f.normal, (q1 - f.origin) @ f.normal
-            if (d0 > 0) == (d1 > 0):
+        fx = _face_index(other)
+        if not len(fx.normals):
+            continue
+        d0 = np.einsum("ij,ij->i", q0 - fx.origins, fx.normals)
+        d1 = np.einsum("ij,ij->i", q1 - fx.origins, fx.normals)
+        slack = _SLACK * (1.0 + np.abs(d0) + np.abs(d1))
+        maybe = ~(((d0 > slack) & (d1 > slack)) | ((d0 < -slack) & (d1 < -slack)))
+        for k in np.nonzero(maybe)[0]:
+            f = other.planar_faces[k]
+            d0k, d1k = (q0 - f.origin) @ f.normal, (q1 - f.origin) @ f.normal
+            if (d0k > 0) == (d1k > 0):
                 continue
-            x = q0 + (q1 - q0) * (d0 / (d0 - d1))
-            if _face_polygon(f).distance(Point(f.to_plane(x[None])[0])) <= gap:
+            x = q0 + (q1 - q0) * (d0k / (d0k - d1k))
+            st = f.to_plane(x[None])[0]
+            reach = gap + _SLACK * (1.0 + float(np.max(np.abs(st))))
+            if np.any(st < fx.st_lo[k] - reach) or np.any(st > fx.st_hi[k] + reach):
+                continue  # farther than the gap from the face's bounding box
+            if fx.polygon(other, k).distance(Point(st)) <= gap:
                 return True
     return False
+
+
+#: Relative slack of the vector rejection tests (far above rounding, far
+#: below any gap): what they cannot reject gets the exact test.
+_SLACK = 1e-9

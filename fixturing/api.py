@@ -483,6 +483,11 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
             bonds=loaded.bonds, auto_bond=loaded.auto_bond,
         )
         out = run_fixture(loaded.assembly, options, oracle=loaded.oracle, progress=progress)
+        # Inside the deadline: with --fewest the quality figures share the run's time limit.
+        fixture_q = None
+        if quality and out.synthesis is not None:
+            fixture_q = _fixture_quality(out.analysis, [c for c in out.analysis.contacts if c.b >= 0],
+                                         out.synthesis, backend, settings.loads)
     res = out.analysis
     _finish_warnings(res, loaded, popts)
     res.timings = {"read_and_face_data": loaded.read_seconds, **res.timings}
@@ -505,9 +510,7 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     run = Run(analysis=res, synthesis=out.synthesis, records=loaded.records, doc=loaded.doc,
               settings=opts, source_path=_source_path(source), kind=FIXTURE,
               fixture_options=options, advice=list(out.advice))
-    if quality and out.synthesis is not None:
-        between = [c for c in res.contacts if c.b >= 0]
-        run.quality = _fixture_quality(res, between, out.synthesis, backend, settings.loads)
+    run.quality = fixture_q
     return run
 
 
@@ -594,6 +597,9 @@ def _fixture_quality(res, between, syn, backend, loads=()):
                         mu=contact_coefficients(res.assembly.parts, contacts, fr), edges=fr.edges,
                         tol=res.tolerances)
     res.timings["quality"] = time.perf_counter() - t0
+    if q is None:
+        res.warnings.append("time limit: the fixture's quality figures (closure, epsilons, "
+                            "margins) were not computed")
     return q
 
 

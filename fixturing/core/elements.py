@@ -42,7 +42,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sp
 
-from . import fixel_lp, lp
+from . import budget, fixel_lp, lp
 from .errors import InputError
 from .fixels import Fixel, SynthesisResult, SynthesisSettings, Verification
 from .friction import cone_edges
@@ -531,6 +531,13 @@ def synthesize_elements(problem: fixel_lp.FixelProblem, settings: SynthesisSetti
     kept_e: list[FixtureElement] = []
     columns = _Columns(asm, pairs)
     for k_case, (name, g) in enumerate(problem.cases, 1):
+        left = budget.remaining()
+        if left is not None and left <= 0:
+            # The run's deadline (--fewest --time-limit) has passed: stop here, saying so.
+            return _failed(problem, settings, solves, kept_f, kept_e, name,
+                           lp.LPResult(status=lp.TIME_LIMIT, detail="the run's time limit was reached "
+                                       f"before load case {k_case} of {len(problem.cases)}"),
+                           t_start, "")
         notify(problem.progress, "synthesis", f"elements, load case {k_case} of {len(problem.cases)}")
         extra = [c for e in kept_e for c in e.contacts()]
         busy = {e.region for e in kept_e if e.region >= 0} | {f.region for f in kept_f if f.region >= 0}

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import budget
 from .closure import MARGIN_TOL, RANK_TOL, ClosureResult, closure, contact_wrenches, positive_span_margin
 from .margins import GravityMargins, frictional_contacts, gravity_margins, part_point_contacts
 from .wrench import build_wrench
@@ -148,12 +149,16 @@ def fixture_quality(
 
     Returns
     -------
-    FixtureQuality
+    FixtureQuality or None
+        None when the run's deadline (:func:`fixturing.core.budget.run_deadline`)
+        passes before the figures are complete.
     """
     parts = list(assembly.movable) if parts is None else parts
     out = []
     mus = [float(mu)] * len(contacts) if np.isscalar(mu) else list(mu)
     for p in parts:
+        if _out_of_time():
+            return None
         part = assembly.parts[p]
         pcs = part_point_contacts(assembly, contacts, p, mus)
         L = max(part.size / 2.0, 1e-9)
@@ -169,11 +174,19 @@ def fixture_quality(
             named = [(name, cw.wrench(f, m, at) + weight) for name, f, m, at in loads[p]]
             ef = expected_force(cw, named, backend)
         out.append(PartQuality(p, cl, e1, einf, L, len(pcs), ef))
+    if _out_of_time():
+        return None
     margins = gravity_margins(assembly, contacts, mus, edges=edges, load_factors=detail,
                               backend=backend, tol=tol)
     return FixtureQuality(out, margins, float(max(mus, default=0.0)), edges,
                           sorted({n for v in (loads or {}).values() for n, *_ in v}),
                           assembly_closure(assembly, contacts, mus, edges=edges, backend=backend))
+
+
+def _out_of_time() -> bool:
+    """True once the run's deadline has passed."""
+    left = budget.remaining()
+    return left is not None and left <= 0
 
 
 #: Largest number of movable parts for which the joint closure is tested.

@@ -238,6 +238,9 @@ class _FaceIndex:
         Outward normals and plane origins of the planar faces.
     centres, halves : (f, 3) arrays
         Centre and half-size of each planar face's outer-ring bounding box.
+    group_centres, group_halves : (g, 3) arrays
+        The same for each run of :data:`_GROUP` faces in face order (their
+        union box): one test rejects a whole run.
     position : dict
         ``id(face)`` to its position in ``part.planar_faces``.
     st_lo, st_hi : (f, 2) arrays
@@ -254,6 +257,8 @@ class _FaceIndex:
     origins: np.ndarray
     centres: np.ndarray
     halves: np.ndarray
+    group_centres: np.ndarray
+    group_halves: np.ndarray
     position: dict
     st_lo: np.ndarray
     st_hi: np.ndarray
@@ -268,6 +273,11 @@ class _FaceIndex:
         if poly is None:
             poly = self.polygons[k] = _face_polygon(part.planar_faces[k])
         return poly
+
+
+#: Faces per run of the two-level rejection test (face numbers follow the
+#: surface, so a run of them is small in space).
+_GROUP = 32
 
 
 def _face_index(part: Part) -> _FaceIndex:
@@ -287,11 +297,25 @@ def _face_index(part: Part) -> _FaceIndex:
         curved = [cf for cf in part.curved_faces if len(cf.points)]
         c_lo = np.array([cf.points.min(0) for cf in curved]).reshape(-1, 3)
         c_hi = np.array([cf.points.max(0) for cf in curved]).reshape(-1, 3)
+        g_lo = np.array([lo[k:k + _GROUP].min(0) for k in range(0, len(lo), _GROUP)]).reshape(-1, 3)
+        g_hi = np.array([hi[k:k + _GROUP].max(0) for k in range(0, len(hi), _GROUP)]).reshape(-1, 3)
         cache = _FaceIndex(pts, starts, normals, origins, (lo + hi) / 2, (hi - lo) / 2,
+                           (g_lo + g_hi) / 2, (g_hi - g_lo) / 2,
                            {id(f): k for k, f in enumerate(faces)}, st_lo, st_hi, curved,
                            (c_lo + c_hi) / 2, (c_hi - c_lo) / 2)
         object.__setattr__(part, "_face_index", cache)
     return cache
+
+
+def _in_slab(centres: np.ndarray, halves: np.ndarray, n: np.ndarray, base: float, gap: float,
+             clearance: float) -> np.ndarray:
+    """Indices of the boxes that may reach ``gap <= n . x - base <= clearance``.
+
+    A box rejected here has no point in the slab (the slack covers rounding).
+    """
+    dc, reach = centres @ n - base, halves @ np.abs(n)
+    slack = _SLACK * (1.0 + np.abs(dc) + reach)
+    return np.nonzero((dc + reach >= gap - slack) & (dc - reach <= clearance + slack))[0]
 
 
 def _ring_extent(pts: np.ndarray, starts: np.ndarray, faces: np.ndarray, n: np.ndarray,
@@ -322,11 +346,13 @@ def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: floa
         other = assembly.parts[j]
         fx = _face_index(other)
         if len(fx.normals):
-            # Bounding-box range along n: a face outside the slab here is outside it exactly.
-            dc, reach = fx.centres @ n - base, fx.halves @ np.abs(n)
-            slack = _SLACK * (1.0 + np.abs(dc) + reach)
-            ks = np.nonzero((dc + reach >= gap - slack) & (dc - reach <= clearance + slack)
-                            & (np.abs(fx.normals @ n) >= tol.unit_zero))[0]  # edge-on: no area
+            # Bounding-box range along n: a group of faces, then a face, outside the slab
+            # there is outside it exactly.
+            ks = _in_slab(fx.group_centres, fx.group_halves, n, base, gap, clearance)
+            ks = (ks[:, None] * _GROUP + np.arange(_GROUP)).ravel()
+            ks = ks[ks < len(fx.normals)]
+            ks = ks[_in_slab(fx.centres[ks], fx.halves[ks], n, base, gap, clearance)]
+            ks = ks[np.abs(fx.normals[ks] @ n) >= tol.unit_zero]  # edge-on: no area
             if j == part_idx:
                 ks = ks[ks != fx.position.get(id(face), -1)]  # not the face itself
             if len(ks):
@@ -341,9 +367,7 @@ def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: floa
                         if poly.area > 0:
                             shapes.append(poly)
         if fx.curved:
-            dc, reach = fx.curved_centres @ n - base, fx.curved_halves @ np.abs(n)
-            slack = _SLACK * (1.0 + np.abs(dc) + reach)
-            for c in np.nonzero((dc + reach > gap - slack) & (dc - reach <= clearance + slack))[0]:
+            for c in _in_slab(fx.curved_centres, fx.curved_halves, n, base, gap, clearance):
                 cf = fx.curved[c]
                 d = cf.points @ n - base
                 inside = (d > gap) & (d <= clearance)

@@ -156,3 +156,36 @@ def test_without_a_deadline_nothing_is_cut_short():
     assert not cand.cut_short
     assert {r.face for r in cand.regions} | {k.split(".")[1] for k in cand.excluded} == \
         {f.name for f in asm.parts[0].planar_faces}
+
+
+def test_fewest_elements_stop_at_the_runs_deadline_saying_so():
+    from fixturing.core.friction import FrictionSettings
+    from fixturing.core.synthesis import SynthesisSettings, synthesize
+
+    asm = Assembly([box_part("Box", (40.0, 30.0, 20.0), (0, 0, 0), mass=1.0)],
+                   friction=FrictionSettings(fixel_mu=0.5, edges=4))
+    tol = Tolerances().resolved(asm.size)
+    cand = build_candidates(asm, [], tol.gap, RegionSettings())
+    settings = SynthesisSettings(mode="immobilise", fewest=True, elements=("line", "plane"))
+    assert synthesize(asm, [], cand, tol, settings).ok  # it has a fixture given the time
+    with budget.run_deadline(1e-9):
+        syn = synthesize(asm, [], cand, tol, settings)
+    assert not syn.ok and not syn.elements and not syn.fixels
+    assert "time_limit" in syn.message and "load case 1 of 12" in syn.message
+    assert not syn.solves  # no solve was started after the deadline
+
+
+def test_fixture_quality_is_not_computed_once_the_runs_deadline_has_passed():
+    from fixturing.core.fixture_quality import fixture_quality
+    from fixturing.core.synthesis import SynthesisSettings, synthesize
+
+    asm = Assembly([box_part("Box", (40.0, 30.0, 20.0), (0, 0, 0), mass=1.0)])
+    tol = Tolerances().resolved(asm.size)
+    cand = build_candidates(asm, [], tol.gap, RegionSettings())
+    syn = synthesize(asm, [], cand, tol, SynthesisSettings(mode="immobilise"))
+    assert syn.ok
+    contacts = [f.contact() for f in syn.fixels]
+    q = fixture_quality(asm, contacts)
+    assert q is not None and q.parts[0].closure.closed  # an immobilising fixture: form closure
+    with budget.run_deadline(1e-9):
+        assert fixture_quality(asm, contacts) is None

@@ -53,14 +53,35 @@ _last: dict = {}
 
 @contextmanager
 def transaction(doc, name: str):
-    """One undoable step; aborted (document unchanged) when the body raises."""
+    """One undoable step; aborted (document unchanged) when the body raises.
+
+    A document with undo off (a hidden document the command line opened)
+    gets no transaction.  FreeCAD keeps a transaction that recorded no
+    change (undo off, nothing changed, or aborted) open application-wide,
+    and the next document with undo on would record under its name; so it
+    is closed here whatever happened.
+    """
+    if not getattr(doc, "UndoMode", 1):
+        yield
+        return
     doc.openTransaction(name)
     try:
         yield
     except BaseException:
         doc.abortTransaction()
+        _close_pending(name, abort=True)
         raise
     doc.commitTransaction()
+    _close_pending(name, abort=False)
+
+
+def _close_pending(name: str, *, abort: bool) -> None:
+    """Close FreeCAD's application-wide transaction if it is still ``name``."""
+    import FreeCAD as App
+
+    active = getattr(App, "getActiveTransaction", lambda: None)()
+    if active and active[0] == name:
+        App.closeActiveTransaction(abort)
 
 
 def _document(doc):

@@ -31,7 +31,7 @@ from .synthesis import SynthesisResult, SynthesisSettings, synthesize
 from .progress import notify
 from .tolerance import Tolerances
 from .wording import SUMMARY_BUDGET, all_fixed_message, fall_sentence, free_sentence, name_list
-from .validate import gap_against_parts
+from .validate import gap_against_parts, gap_limit
 
 
 class GeometryOracle(Protocol):
@@ -360,8 +360,10 @@ def run_analysis(
             "(a Fixed property, a grounded joint, or --fixed NAME)"
         )
     explicit_gap = tol is not None and tol.gap > 0
-    tol = (tol or Tolerances()).resolved(assembly.size)
-    gap_against_parts(assembly.parts, tol.gap, explicit_gap, tol.max_gap_fraction)
+    tol = tol or Tolerances()
+    limit = gap_limit(assembly.parts, tol.max_gap_fraction)
+    tol = tol.resolved(assembly.size, largest_gap=limit[0])  # a long model of thin parts
+    gap_against_parts(assembly.parts, tol.gap, explicit_gap, tol.max_gap_fraction, limit)
     cr = find_contacts(assembly, tol, progress)
     timings["broad_phase"] = cr.seconds_broad
     timings["narrow_phase"] = cr.seconds_narrow

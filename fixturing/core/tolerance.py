@@ -149,13 +149,17 @@ class Tolerances:
     element_width: float = 1e-3
     support_edge: float = 1e-9
 
-    def resolved(self, model_size: float) -> "Tolerances":
+    def resolved(self, model_size: float, largest_gap: float = float("inf")) -> "Tolerances":
         """Fill in the size-relative defaults for a model of ``model_size`` mm.
 
         Parameters
         ----------
         model_size : float
             Diagonal of the model's bounding box in mm.
+        largest_gap : float, optional
+            A default gap is at most this (mm; the parts' limit, see
+            ``max_gap_fraction``), and never below 1e-4 mm.  A given gap
+            is kept as it is.
 
         Returns
         -------
@@ -163,7 +167,7 @@ class Tolerances:
             A copy with ``gap``, ``penetration`` and ``area`` set.
         """
         size = max(float(model_size), 1e-9)
-        gap = self.gap if self.gap > 0 else max(size * self.relative_gap, 1e-4)
+        gap = self.gap if self.gap > 0 else max(min(size * self.relative_gap, largest_gap), 1e-4)
         pen = self.penetration if self.penetration > 0 else 2.0 * gap
         area = self.area if self.area > 0 else gap * gap
         return replace(self, gap=gap, penetration=pen, area=area)

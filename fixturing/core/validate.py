@@ -142,7 +142,33 @@ def smallest_dimension(part) -> float:
     return max(min(dims), 0.0)
 
 
-def gap_against_parts(parts, gap: float, explicit: bool, fraction: float = 0.05) -> None:
+def gap_limit(parts, fraction: float = 0.05) -> tuple[float, object]:
+    """The largest gap tolerance the parts allow, and the part that sets it.
+
+    Parameters
+    ----------
+    parts : list of fixturing.core.model.Part
+    fraction : float
+        Largest gap as a fraction of the smallest part dimension
+        (``Tolerances.max_gap_fraction``).
+
+    Returns
+    -------
+    limit : float
+        ``fraction`` times the smallest dimension of any part (mm); infinite
+        without parts.
+    part : fixturing.core.model.Part or None
+        The part with that smallest dimension.
+    """
+    if not parts:
+        return float("inf"), None
+    dims = [smallest_dimension(p) for p in parts]
+    k = int(np.argmin(dims))
+    return fraction * dims[k], parts[k]
+
+
+def gap_against_parts(parts, gap: float, explicit: bool, fraction: float = 0.05,
+                      limit: tuple[float, object] | None = None) -> None:
     """Refuse a gap tolerance that is not small against the smallest part.
 
     Parameters
@@ -155,6 +181,8 @@ def gap_against_parts(parts, gap: float, explicit: bool, fraction: float = 0.05)
     fraction : float
         Largest gap as a fraction of the smallest part dimension
         (``Tolerances.max_gap_fraction``).
+    limit : tuple, optional
+        :func:`gap_limit` of the parts, when already computed.
 
     Raises
     ------
@@ -163,16 +191,13 @@ def gap_against_parts(parts, gap: float, explicit: bool, fraction: float = 0.05)
     """
     if not parts:
         return
-    dims = [smallest_dimension(p) for p in parts]
-    k = int(np.argmin(dims))
-    dim = dims[k]
-    if gap <= fraction * dim:
+    largest, part = limit if limit is not None else gap_limit(parts, fraction)
+    if gap <= largest:
         return
-    part = parts[k]
+    dim = largest / fraction
     name = getattr(part, "display", None) or part.label or part.name
-    limit = fraction * dim
     if explicit:
         raise InputError(f"gap tolerance {gap:.3g} mm is too large for {name} (smallest dimension "
-                         f"{dim:.3g} mm): give a tolerance of at most {limit:.3g} mm")
+                         f"{dim:.3g} mm): give a tolerance of at most {largest:.3g} mm")
     raise InputError(f"the default gap tolerance {gap:.3g} mm (from the model size) is too large for "
-                     f"{name} (smallest dimension {dim:.3g} mm): give a tolerance of at most {limit:.3g} mm")
+                     f"{name} (smallest dimension {dim:.3g} mm): give a tolerance of at most {largest:.3g} mm")

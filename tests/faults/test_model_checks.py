@@ -171,6 +171,21 @@ def test_default_tolerance_too_large_for_a_tiny_part(tmp_path):
     assert_one_line_failure(proc, 2, "default gap tolerance", "Sliver", "1e-05")
 
 
+def _long_floor(doc):
+    add_box(doc, "Floor", (80000, 100, 10), (0, 0, -10), True)  # 80 m long, 10 mm thick
+    add_box(doc, "Crate", (20, 20, 20), (40000, 40, 0))
+
+
+def test_default_tolerance_of_a_long_model_is_kept_below_the_thinnest_part(tmp_path):
+    # 1e-5 of the 80 m diagonal is 0.8 mm, more than 5 % of the 10 mm floor:
+    # the default comes down to 0.5 mm instead of refusing a tolerance the user never gave.
+    path = save_doc(tmp_path / "long.FCStd", _long_floor)
+    run = fx.analyze_path(path)
+    assert run.analysis.tolerances.gap == pytest.approx(0.5)
+    assert run.analysis.verdict == "neutral"  # rests on the floor, frictionless sliding free
+    assert len(run.analysis.contacts) == 1
+
+
 @pytest.mark.parametrize("tol", ["50", "1000", "1.5"])
 def test_explicit_tolerance_too_large_is_refused(tmp_path, tol):
     path = save_doc(tmp_path / "two.FCStd", _two_boxes)

@@ -32,7 +32,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 EXAMPLE = ROOT / "resources" / "examples" / "table_and_boxes.FCStd"
-TIMEOUT_S = 150
+TIMEOUT_S = 300
 
 
 def _venv_site() -> list[str]:

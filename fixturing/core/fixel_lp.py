@@ -656,12 +656,33 @@ def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewe
     """Build and solve the fixel LP (or MIP) for one external wrench."""
     c, A_eq, A_ub, b_ub, lo, hi, integrality, base, nr, sbase, ns = _case_problem(
         prob, g, settings, fewest, big_m, ramp)
+    interior = not fewest and _cone_lp_is_large(prob, backend)
     res = lp.solve(
         c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
         integrality=integrality, time_limit=settings.time_limit if fewest else None,
-        backend=backend,
+        backend=backend, interior=interior, crossover=True,
     )
+    if interior and not (res.ok or res.limited or res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED):
+        res = lp.solve(c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi, backend=backend)
+    elif interior:
+        res.size["method"] = "interior point, crossover"
     return res, base, nr, sbase, ns
+
+
+def _cone_lp_is_large(prob: _Problem, backend) -> bool:
+    """True when the fixel LP has more friction-cone columns than the simplex handles well.
+
+    On friction cones the LP is highly degenerate: on a 300-box toppling
+    tower HiGHS' dual simplex did not finish in 150 s where its
+    interior-point method (with crossover, so the answer is still a vertex
+    and loads few regions) took 80-110 s, and the frictionless LP 34 s.
+    Small models (at most ``QP_MAX_POINTS`` cone columns, the demo and the
+    tests) keep the simplex and their answers.
+    """
+    from .stability import QP_MAX_POINTS
+
+    return (prob.wm.frictional and prob.wm.n_columns > QP_MAX_POINTS
+            and lp.resolve_backend(backend) == "highspy")
 
 
 def _case_problem(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewest: bool,

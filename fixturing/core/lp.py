@@ -260,6 +260,7 @@ def solve(
     hessian_diag: np.ndarray | None = None,
     start: np.ndarray | None = None,
     interior: bool = False,
+    crossover: bool = False,
 ) -> LPResult:
     """Minimise ``c @ x (+ x @ diag(h) @ x / 2)`` subject to linear constraints and bounds.
 
@@ -296,6 +297,10 @@ def solve(
         point returned lies in the relative interior of the optimal face
         (as many variables positive as any optimum has), not at a vertex.
         highspy only; SciPy solves the LP as usual.
+    crossover : bool
+        With ``interior``: run HiGHS' crossover after the interior-point
+        method, so that the point returned is a vertex (an optimal basic
+        solution, few variables positive).
 
     Returns
     -------
@@ -335,7 +340,7 @@ def solve(
     if use == "highspy":
         if highspy is None:
             raise ImportError("highspy is not installed")
-        res = _solve_highspy(problem, limit, iteration_limit, hessian_diag, start, interior)
+        res = _solve_highspy(problem, limit, iteration_limit, hessian_diag, start, interior, crossover)
     else:
         res = _solve_scipy(problem, limit, iteration_limit)
     res.seconds = time.perf_counter() - t0
@@ -383,11 +388,11 @@ class _Problem:
 
 
 def _solve_highspy(p: _Problem, time_limit, iteration_limit, hessian_diag=None,
-                   start=None, interior: bool = False) -> LPResult:
+                   start=None, interior: bool = False, crossover: bool = False) -> LPResult:
     h = _new_highs()
     if interior and hessian_diag is None and not p.is_mip:
         h.setOptionValue("solver", "ipm")
-        h.setOptionValue("run_crossover", "off")
+        h.setOptionValue("run_crossover", "on" if crossover else "off")
     inf = highspy.kHighsInf
     A = p.A
     lp = highspy.HighsLp()

@@ -135,3 +135,51 @@ def test_interior_forces_load_every_point_some_equilibrium_loads(monkeypatch):
     pts = np.isin(plain.point_contact, bearing)
     assert np.all(c[pts] > 1e-6 * c.max())
     assert locked_parts(contacts, wm, spread_forces(wm, c), tol) == {1, 2, 3}
+
+
+def test_fixel_lp_on_many_cone_columns_gives_a_verified_fixture_whose_forces_balance_weight(monkeypatch):
+    """A toppling tower (every box 12 mm further out on a 20 mm box: the stacks above
+    overhang their support) with mu = 0.5 between the parts, fixtured in gravity mode
+    with the fixel LP on the cone columns solved as for large models (interior point,
+    then crossover to a vertex).  The fixture is verified, and the fixel forces
+    (along their normals) with the cone forces at the floor carry the whole weight."""
+    from fixturing.core.contacts import find_contacts
+    from fixturing.core.regions import RegionSettings, build_candidates
+    from fixturing.core.stability import analyze
+    from fixturing.core.synthesis import SynthesisSettings, synthesize
+
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 0)
+    parts = tower(6, 12.0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    assert analyze(asm, contacts, tol).verdict == "unstable"
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert syn.ok, syn.message
+    assert [s.get("method") for s in syn.solves if s["lp"] == "gravity"] == ["interior point, crossover"]
+    assert syn.fixels and all(f.force > 0 for f in syn.fixels)
+    for f in syn.fixels:
+        face = parts[f.part].face_by_name(f.face)
+        assert abs((f.point - face.origin) @ face.normal) <= tol.gap
+    st = analyze(asm, contacts + [f.contact() for f in syn.fixels], tol, min_mu=False)
+    assert st.verdict == "stable"
+    fr = st.friction
+    assert np.all(fr.utilisation <= 1 + 1e-9)
+    # External support of the movable boxes: floor cones and fixels.
+    support = np.zeros(3)
+    start = 0
+    for ct in contacts + [f.contact() for f in syn.fixels]:
+        f = fr.point_force[start:start + len(ct.points)].sum(axis=0)
+        start += len(ct.points)
+        if ct.b < 0 or parts[ct.b].fixed:
+            support += f
+        elif parts[ct.a].fixed:
+            support -= f
+    weight = sum(p.mass for p in parts if not p.fixed) * G
+    assert support == pytest.approx([0.0, 0.0, weight], abs=1e-6 * weight)
+    # The same LP by the simplex: the same fixture quality (both optimal, both verified).
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 10 ** 9)
+    direct = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert direct.ok
+    assert "method" not in [k for s in direct.solves for k in s]

@@ -362,6 +362,17 @@ def _motion_lines(res) -> None:
 LISTED = 12
 
 
+def _locator_job(f) -> str:
+    """For a fixel without load under gravity (friction runs): the load cases it is there for."""
+    from .core.prune import case_words
+
+    jobs = getattr(f, "needed_for", None)
+    if not jobs:
+        return ""
+    return "; a locator for " + ", ".join(f"{n} ({case_words(n)})" if case_words(n) != n else n
+                                          for n in jobs)
+
+
 def _more(count: int, what: str) -> None:
     """The line that stands for the rest of a list cut at :data:`LISTED`."""
     if count > LISTED:
@@ -401,7 +412,8 @@ def _fixture(api, args) -> int:
             part = res.assembly.parts[f.part]
             words = describe_face(res.assembly, part, f.face)
             print(f"  fixel {k}: {part.label}.{f.face}{f' ({words})' if words else ''} at "
-                  f"({f.point[0]:.2f}, {f.point[1]:.2f}, {f.point[2]:.2f}) mm, {f.force:.4g} N")
+                  f"({f.point[0]:.2f}, {f.point[1]:.2f}, {f.point[2]:.2f}) mm, {f.force:.4g} N"
+                  f"{_locator_job(f)}")
         _more(len(syn.fixels), "fixels")
         for k, e in enumerate(getattr(syn, "elements", None) or [], 1):
             part = res.assembly.parts[e.part]

@@ -48,6 +48,11 @@ class Fixel:
     utilisation : float or None
         With friction: ``tangential / (fixel mu * force)`` (0 for a purely
         normal force); None when frictionless.
+    needed_for : tuple of str or None
+        With friction in robust or loads mode, for a fixel that carries no
+        load under gravity: the load cases that are not held without it
+        (its job: e.g. ``MY-``, the disturbance moment about -Y).  None
+        otherwise.
     """
 
     part: int
@@ -59,6 +64,7 @@ class Fixel:
     st: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
     tangential: float | None = None
     utilisation: float | None = None
+    needed_for: tuple[str, ...] | None = None
 
     def contact(self) -> Contact:
         """The fixel as a point contact with the fixture (``b = -1``)."""

@@ -24,7 +24,7 @@ from .fixel_lp import FixelProblem, load_cases
 from .fixels import FORMS, MODES, Fixel, SynthesisResult, SynthesisSettings, Verification
 from .model import Assembly, Contact
 from .progress import notify
-from .prune import drop_unloaded_fixels
+from .prune import drop_unloaded_fixels, name_locator_jobs
 from .regions import CandidateSet
 from .tolerance import Tolerances
 from .verification import verify
@@ -237,6 +237,8 @@ def _finish(problem: FixelProblem, settings: SynthesisSettings, fixels: list[Fix
         fixels = fixel_lp.gravity_forces(problem, full, solves)
         ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
                      problem.cases, problem.backend, problem.contact_wrench)
+    if ver.ok:
+        name_locator_jobs(problem, fixels, settings.mode)
     total = float(sum(f.force for f in fixels))
     if ver.ok and not fixels:
         msg = "no fixels needed: the assembly holds every load case as it is"

@@ -198,7 +198,8 @@ def _fixel_friction(before: AnalysisResult, f) -> dict:
     if before.assembly.frictionless:
         return {}
     return {"mu": before.assembly.friction.fixel_mu, "tangential_N": _r(getattr(f, "tangential", None), 9),
-            "utilisation": _r(getattr(f, "utilisation", None), 9)}
+            "utilisation": _r(getattr(f, "utilisation", None), 9),
+            "needed_for": list(f.needed_for) if getattr(f, "needed_for", None) is not None else None}
 
 
 def fixture_dict(before: AnalysisResult, syn, settings: dict | None = None) -> dict:

@@ -184,3 +184,36 @@ def test_robust_fixture_with_friction_keeps_no_redundant_unloaded_fixel():
     # Frictionless runs are never pruned.
     plain = replace(asm, friction=FrictionSettings())
     assert drop_unloaded_fixels(replace(problem, assembly=plain), syn.fixels + [top], "robust")[-1] is top
+
+
+def test_an_unloaded_locator_of_a_robust_friction_fixture_is_there_for_a_moment_not_a_slide():
+    """The cube of the test above with d < mu < d sqrt(3/2) (mu = 0.9 of the torsion
+    threshold, 0.110): friction holds every disturbance force along X and Y (mu >= d)
+    and every tipping moment (the weight's normal forces), but not the moment about Z.
+    Under gravity the cube rests on the table, so every fixel is a locator without load,
+    and each one is there for a turn about Z and nothing else: without it a moment
+    case about Z is not held, and every other case is held."""
+    from fixturing.core.fixel_lp import fixel_problem
+    from fixturing.core.prune import case_words, cases_held
+
+    d = 0.1
+    mu = 0.9 * d * math.sqrt(1.5)
+    assert d < mu
+    floor = box_part("Floor", (400, 400, 10), (-200, -200, -10), fixed=True)
+    box = box_part("Box", (10, 10, 10), (-5, -5, 0))
+    asm, tol, contacts, cand, syn = _run([floor, box], FrictionSettings(mu=mu), mode="robust",
+                                         disturbance=d)
+    assert syn.ok and syn.fixels
+    problem = fixel_problem(asm, contacts, cand, tol, SynthesisSettings(mode="robust", disturbance=d))
+    for k, f in enumerate(syn.fixels):
+        assert f.force == 0.0
+        assert f.needed_for and set(f.needed_for) <= {"MZ+", "MZ-"}
+        rest = syn.fixels[:k] + syn.fixels[k + 1:]
+        others = replace(problem, cases=[c for c in problem.cases if c[0] not in f.needed_for])
+        assert cases_held(others, rest)
+        assert not cases_held(replace(problem, cases=[c for c in problem.cases if c[0] in f.needed_for]),
+                              rest)
+    assert case_words("MZ-") == "disturbance moment about -Z" and case_words("gravity") == "gravity"
+    # Frictionless fixtures name no locator jobs.
+    plain = _run([floor, box], FrictionSettings(), mode="robust", disturbance=d)[-1]
+    assert plain.ok and all(f.needed_for is None for f in plain.fixels)

@@ -699,7 +699,6 @@ def bench_friction(sizes: list[int], repeat: int) -> list[dict]:
     both ways.
     """
     from fixturing import api
-    from fixturing.core.friction import FrictionSettings
 
     results = []
     App = freecad() if _freecad_available() else None
@@ -734,7 +733,15 @@ def bench_friction(sizes: list[int], repeat: int) -> list[dict]:
             emit(f"  friction analysis {scene:5s} N={n:<5d} mu=0 {t0_:7.3f} s, mu={FRICTION_MU} "
                  f"{t1_:7.3f} s, ratio {row['ratio']:.2f} ({row['verdict_frictionless']} -> "
                  f"{row['verdict_friction']})")
-    n = max(sizes)
+    return results + bench_friction_synthesis(max(sizes))
+
+
+def bench_friction_synthesis(n: int) -> list[dict]:
+    """Gravity-mode synthesis on the toppling tower of ``n`` boxes, frictionless and with
+    ``mu = 0.5`` in the same run (core, no FreeCAD); the synthesis-to-frictionless ratio."""
+    from fixturing.core.friction import FrictionSettings
+
+    results = []
     blocks = tower(n, topple=True)
     for mu in (0.0, FRICTION_MU):
         asm = build_assembly(blocks)
@@ -760,6 +767,11 @@ def bench_friction(sizes: list[int], repeat: int) -> list[dict]:
         results.append(row)
         emit(f"  friction synthesis toppling tower N={n} mu={mu}: analysis {t_an:.3f} s, synthesis "
              f"{row['synthesis_seconds']:.3f} s, {row['fixels']} fixels, verified {row['verified']}")
+    done = {r["mu"]: r for r in results if "synthesis_seconds" in r}
+    if 0.0 in done and FRICTION_MU in done:
+        ratio = done[FRICTION_MU]["synthesis_seconds"] / max(done[0.0]["synthesis_seconds"], 1e-12)
+        done[FRICTION_MU]["synthesis_ratio"] = ratio
+        emit(f"  friction synthesis toppling tower N={n}: synthesis with friction / without = {ratio:.2f}")
     return results
 
 
@@ -782,13 +794,14 @@ def print_friction(results: list[dict]) -> None:
                     "ratio", "LPs s mu=0", "LPs s mu>0", "verdict mu=0", "verdict mu>0"], rows))
         emit()
     rows = [[r["mu"], r["n"], r["regions"], r["analysis_seconds"], r["synthesis_seconds"],
-             r["verify_seconds"], r["fixels"], r["verified"]] for r in results if "mu" in r and "error" not in r]
-    rows += [[r["mu"], r["n"], None, r["analysis_seconds"], None, None, None, "analysis failed"]
+             r["verify_seconds"], r.get("synthesis_ratio"), r["fixels"], r["verified"]]
+            for r in results if "mu" in r and "error" not in r]
+    rows += [[r["mu"], r["n"], None, r["analysis_seconds"], None, None, None, None, "analysis failed"]
              for r in results if "error" in r]
     if rows:
         emit(table("Gravity-mode synthesis on the toppling tower (core)",
-                   ["mu", "N", "regions", "analysis s", "synthesis s", "verify s", "fixels", "verified"],
-                   rows))
+                   ["mu", "N", "regions", "analysis s", "synthesis s", "verify s", "ratio", "fixels",
+                    "verified"], rows))
         emit()
 
 
@@ -808,8 +821,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="seconds a non-gravity mode at N >= 1000 may take (estimated from the gravity run)")
     ap.add_argument("--repeat", type=int, default=3,
                     help="analysis runs per case, the fastest is reported (default 3)")
-    ap.add_argument("--only", choices=["analysis", "synthesis", "mip", "friction"], nargs="+", default=None,
-                    help="run only these parts")
+    ap.add_argument("--only", choices=["analysis", "synthesis", "mip", "friction", "friction-synthesis"],
+                    nargs="+", default=None,
+                    help="run only these parts (friction-synthesis: the toppling tower part of friction)")
     ap.add_argument("--profile", action="store_true", help="print cProfile listings of the largest cases")
     ap.add_argument("--out", default="out/bench", help="folder for the JSON results (default out/bench)")
     args = ap.parse_args(argv)
@@ -856,6 +870,12 @@ def main(argv: list[str] | None = None) -> int:
         res = bench_friction(sizes if args.sizes or args.quick else [1000], args.repeat)
         (out / "friction.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
                                                       default=str))
+        printers.append(lambda res=res: print_friction(res))
+    elif "friction-synthesis" in parts:
+        emit("Running the friction synthesis benchmark ...")
+        res = bench_friction_synthesis(max(sizes if args.sizes or args.quick else [1000]))
+        (out / "friction_synthesis.json").write_text(json.dumps({"environment": env, "results": res},
+                                                                indent=1, default=str))
         printers.append(lambda res=res: print_friction(res))
     emit()
     for p in printers:

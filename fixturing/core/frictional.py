@@ -244,6 +244,12 @@ def analyze_with_friction(
         # Two equilibria (the LP's, and the one spread over each contact's
         # points) prove more parts still than either alone.
         both = c if c0 is None else 0.5 * (c + spread_forces(wm, c0))
+        if c0 is None:
+            # The force LP's optimum loads few cone edges; a centred
+            # equilibrium loads every edge that some equilibrium loads.
+            centred = centred_forces(wm, c, tol, solves, backend)
+            if centred is not None:
+                both = 0.5 * (both + centred)
         coupled = zero_work_with_forces(assembly, contacts, wm, both, tol, solves, backend)
     verdict = NEUTRAL if (real or coupled) else STABLE
     outcome.held_by_friction = held_by_friction(assembly, contacts, wm, fn, util, tol, plain=plain)
@@ -287,6 +293,43 @@ def interior_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None
     c = np.maximum(res.x, 0.0)
     resid = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
     return c if resid <= tol.lp_feasibility else None
+
+
+#: Upper bound of the centred equilibrium's coefficients, in multiples of
+#: the largest coefficient of the force LP's answer (it keeps the feasible
+#: set bounded when self-stresses exist, so that a centre exists).
+CENTRED_BOUND = 10.0
+
+
+def centred_forces(wm: WrenchModel, c: np.ndarray, tol: Tolerances, solves: list,
+                   backend=None) -> np.ndarray | None:
+    """An equilibrium inside the cones that loads every edge some equilibrium loads, or None.
+
+    HiGHS' interior-point method without crossover on the feasibility
+    problem ``W x = -g``, ``0 <= x <= CENTRED_BOUND max(c)`` (zero cost)
+    ends near the centre of that polytope, so every cone edge that any
+    equilibrium (within the bound) loads carries load.  The minimum-force
+    LP's answer, even from the interior-point method, lies on its optimal
+    face and leaves most edges unloaded: on a 100-box toppling tower with
+    its fixels it let :func:`locked_parts` prove no box still, the centred
+    one all 100.  Large models with highspy only; None otherwise, or when
+    the solve does not end optimal with a small residual.
+    """
+    from .stability import QP_MAX_POINTS
+
+    top = float(np.max(c, initial=0.0))
+    if wm.n_columns <= QP_MAX_POINTS or top <= 0 or lp.resolve_backend(backend) != "highspy":
+        return None
+    n = wm.n_columns
+    res = lp.solve(np.zeros(n), A_eq=wm.W, b_eq=-wm.g, ub=np.full(n, CENTRED_BOUND * top),
+                   backend=backend, interior=True)
+    solves.append({"lp": "force-centred", "status": res.status, "solver": res.solver,
+                   "seconds": res.seconds, "iterations": res.iterations, **res.size})
+    if res.status != lp.OPTIMAL or res.x is None:
+        return None
+    x = np.maximum(res.x, 0.0)
+    resid = float(np.linalg.norm(wm.W @ x + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
+    return x if resid <= tol.lp_feasibility else None
 
 
 def even_forces(contacts: list[Contact], c: np.ndarray) -> np.ndarray:

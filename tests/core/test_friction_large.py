@@ -183,3 +183,30 @@ def test_fixel_lp_on_many_cone_columns_gives_a_verified_fixture_whose_forces_bal
     direct = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
     assert direct.ok
     assert "method" not in [k for s in direct.solves for k in s]
+
+
+def test_centred_forces_load_every_cone_edge_and_lock_the_box(monkeypatch):
+    """A box resting on a floor with mu = 0.5: every edge of every corner cone carries
+    load in some equilibrium (an edge and the opposite edge of the same cone share a
+    corner's W / 4), so the centred equilibrium loads all of them, balances the weight,
+    stays within its bound, and proves the box still."""
+    from fixturing.core.contacts import find_contacts
+    from fixturing.core.frictional import CENTRED_BOUND, centred_forces
+
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 0)
+    parts = tower(1)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    wm = build_friction_wrench(asm, contacts)
+    c, _ = equilibrium_forces(wm, tol, [], interior=True)
+    solves: list = []
+    x = centred_forces(wm, c, tol, solves)
+    assert x is not None and solves[-1]["lp"] == "force-centred"
+    assert np.linalg.norm(wm.W @ x + wm.g) <= 1e-7 * np.linalg.norm(wm.g)
+    assert x.max() <= CENTRED_BOUND * c.max() * (1 + 1e-9)
+    assert x.min() > 1e-3 * x.max()
+    assert locked_parts(contacts, wm, x, tol) == {1}
+    # Vertical balance: the edges' forces carry the box's weight.
+    from fixturing.core.frictional import point_forces
+    assert point_forces(wm, x).sum(axis=0)[2] == pytest.approx(parts[1].mass * G, rel=1e-6)

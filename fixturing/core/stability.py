@@ -151,7 +151,14 @@ def solve_warnings(solves: list[dict]) -> list[str]:
                        f"ended with status {s.get('status')} after {s.get('seconds', 0):.3g} s "
                        f"(limit {s.get('time_limit', 0):.3g} s); the forces shown are the LP's: "
                        "a valid equilibrium, not the smallest one")
-        if s.get("lp") == "velocity-clean" and s.get("status") != lp.OPTIMAL:
+        l1_clean = any(t.get("lp") == "velocity-clean-l1" and t.get("status") == lp.OPTIMAL
+                       for t in solves)
+        if s.get("lp") == "velocity-clean" and s.get("status") != lp.OPTIMAL and l1_clean:
+            out.append(f"the least-squares fall-down motion (a QP of {s.get('variables', 0)} variables) "
+                       f"ended with status {s.get('status')} after {s.get('seconds', 0):.3g} s; the "
+                       "motion shown is cleaned by least L1 instead (an LP): it lowers the weight "
+                       "with little needless motion")
+        elif s.get("lp") == "velocity-clean" and s.get("status") != lp.OPTIMAL:
             out.append(f"the clean fall-down motion (a {'QP' if s.get('quadratic') else 'LP'} of "
                        f"{s.get('variables', 0)} variables) ended with status {s.get('status')} after "
                        f"{s.get('seconds', 0):.3g} s (limit {s.get('time_limit', 0):.3g} s); the motion "
@@ -375,6 +382,16 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
     # A clean motion that stopped early (time limit) may be any point of the
     # feasible set: only an optimal one replaces the first pass's motion.
     x = res2.x if (res2.ok and res2.status == lp.OPTIMAL) else res.x
+    if qp and res2.status == lp.ERROR:
+        # HiGHS' active-set QP can fail at once on a degenerate motion cone
+        # (hundreds of contact points on the rings of a pin in its hole):
+        # clean the motion by least L1 instead, as without the QP.
+        extra_b[0] = tol.motion_keep_lp * best
+        c3, A3, b3, lo, hi = _motion_lp(wm, 0.0, 1.0, (row, extra_b))
+        res3 = lp.solve(c3, A_ub=A3, b_ub=b3, lb=lo, ub=hi, backend=backend)
+        solves.append({**_stat("velocity-clean-l1", res3), "quadratic": False})
+        if res3.ok and res3.status == lp.OPTIMAL:
+            x = res3.x
     q = x[:nq] - x[nq:]
     rate = float(-wm.g @ q)
     physical = q * wm.row_scale if wm.row_scale is not None else q

@@ -142,6 +142,13 @@ def test_freecad1_assembly_grounded_base_and_its_joints_named(tmp_path):
     assert set(data["motion"]) == {"Crank", "ConnectingRod", "SliderRod"}
     assert _weight_rate(data) < 0  # the motion shown lowers the weight
     warnings = "\n".join(data["warnings"])
+    # HiGHS' QP fails at once on this motion cone (hundreds of points on the
+    # pins' rings): the motion is then cleaned by the least-L1 LP, and said so.
+    status = {s["lp"]: s["status"] for s in data["solver"]}
+    if status.get("velocity-clean") == "error":
+        assert status.get("velocity-clean-l1") == "optimal"
+        assert "cleaned by least L1 instead" in warnings
+        assert "may include needless motion" not in warnings
     if FREECAD_1:
         assert "Slider joint Slider (SliderRod and Base) is not modelled" in warnings
         assert "Revolute joint Revolute (Crank and Base) is not modelled" in warnings

@@ -285,14 +285,21 @@ def interior_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None
 
     if wm.n_columns <= QP_MAX_POINTS or not len(wm.g) or lp.resolve_backend(backend) != "highspy":
         return None
-    res = lp.solve(np.ones(wm.n_columns), A_eq=wm.W, b_eq=-wm.g, backend=backend, interior=True)
-    solves.append({"lp": "force-interior", "status": res.status, "solver": res.solver,
+    return _interior_equilibrium(wm, np.ones(wm.n_columns), None, "force-interior", tol, solves,
+                                 backend)
+
+
+def _interior_equilibrium(wm: WrenchModel, cost: np.ndarray, ub: np.ndarray | None, name: str,
+                          tol: Tolerances, solves: list, backend) -> np.ndarray | None:
+    """``W x = -g``, ``0 <= x <= ub`` by HiGHS' interior-point method; None unless optimal and balanced."""
+    res = lp.solve(cost, A_eq=wm.W, b_eq=-wm.g, ub=ub, backend=backend, interior=True)
+    solves.append({"lp": name, "status": res.status, "solver": res.solver,
                    "seconds": res.seconds, "iterations": res.iterations, **res.size})
     if res.status != lp.OPTIMAL or res.x is None:
         return None
-    c = np.maximum(res.x, 0.0)
-    resid = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
-    return c if resid <= tol.lp_feasibility else None
+    x = np.maximum(res.x, 0.0)
+    resid = float(np.linalg.norm(wm.W @ x + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
+    return x if resid <= tol.lp_feasibility else None
 
 
 #: Upper bound of the centred equilibrium's coefficients, in multiples of
@@ -321,15 +328,8 @@ def centred_forces(wm: WrenchModel, c: np.ndarray, tol: Tolerances, solves: list
     if wm.n_columns <= QP_MAX_POINTS or top <= 0 or lp.resolve_backend(backend) != "highspy":
         return None
     n = wm.n_columns
-    res = lp.solve(np.zeros(n), A_eq=wm.W, b_eq=-wm.g, ub=np.full(n, CENTRED_BOUND * top),
-                   backend=backend, interior=True)
-    solves.append({"lp": "force-centred", "status": res.status, "solver": res.solver,
-                   "seconds": res.seconds, "iterations": res.iterations, **res.size})
-    if res.status != lp.OPTIMAL or res.x is None:
-        return None
-    x = np.maximum(res.x, 0.0)
-    resid = float(np.linalg.norm(wm.W @ x + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
-    return x if resid <= tol.lp_feasibility else None
+    return _interior_equilibrium(wm, np.zeros(n), np.full(n, CENTRED_BOUND * top), "force-centred",
+                                 tol, solves, backend)
 
 
 def even_forces(contacts: list[Contact], c: np.ndarray) -> np.ndarray:

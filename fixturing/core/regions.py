@@ -345,7 +345,21 @@ def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: floa
     for j in near:
         other = assembly.parts[j]
         fx = _face_index(other)
-        if len(fx.normals):
+        if 0 < len(fx.normals) <= _GROUP:
+            # Few faces: one pass over them is cheaper than the vector tests.
+            d = fx.pts @ n - base
+            tilt = np.abs(fx.normals @ n)
+            me = fx.position.get(id(face), -1) if j == part_idx else -1
+            ks, lows, highs = [], [], []
+            for k in range(len(fx.normals)):
+                if tilt[k] < tol.unit_zero or k == me:
+                    continue  # edge-on (no area in the shadow), or the face itself
+                dk = d[fx.starts[k]:fx.starts[k + 1]]
+                ks.append(k)
+                lows.append(dk.min())
+                highs.append(dk.max())
+            ks, dmin, dmax = np.array(ks, dtype=int), np.array(lows), np.array(highs)
+        elif len(fx.normals):
             # Bounding-box range along n: a group of faces, then a face, outside the slab
             # there is outside it exactly.
             ks = _in_slab(fx.group_centres, fx.group_halves, n, base, gap, clearance)
@@ -355,17 +369,19 @@ def _shadow(face: PlanarFace, part_idx: int, assembly: Assembly, clearance: floa
             ks = ks[np.abs(fx.normals[ks] @ n) >= tol.unit_zero]  # edge-on: no area
             if j == part_idx:
                 ks = ks[ks != fx.position.get(id(face), -1)]  # not the face itself
-            if len(ks):
-                dmin, dmax = _ring_extent(fx.pts, fx.starts, ks, n, base)
-                keep = (dmax >= gap) & (dmin <= clearance)  # else entirely outside the approach slab
-                for k, lo, hi in zip(ks[keep], dmin[keep], dmax[keep]):
-                    P = fx.pts[fx.starts[k]:fx.starts[k + 1]]
-                    if lo < gap or hi > clearance:
-                        P = _clip_polygon_slab(P, n, base, gap, clearance)
-                    if len(P) >= 3:
-                        poly = Polygon(face.to_plane(P))
-                        if poly.area > 0:
-                            shapes.append(poly)
+            dmin, dmax = _ring_extent(fx.pts, fx.starts, ks, n, base) if len(ks) else ((), ())
+        else:
+            ks = ()
+        if len(ks):
+            keep = (dmax >= gap) & (dmin <= clearance)  # else entirely outside the approach slab
+            for k, lo, hi in zip(ks[keep], dmin[keep], dmax[keep]):
+                P = fx.pts[fx.starts[k]:fx.starts[k + 1]]
+                if lo < gap or hi > clearance:
+                    P = _clip_polygon_slab(P, n, base, gap, clearance)
+                if len(P) >= 3:
+                    poly = Polygon(face.to_plane(P))
+                    if poly.area > 0:
+                        shapes.append(poly)
         if fx.curved:
             for c in _in_slab(fx.curved_centres, fx.curved_halves, n, base, gap, clearance):
                 cf = fx.curved[c]

@@ -624,19 +624,6 @@ def _batched_svd(mats: dict) -> dict:
     return out
 
 
-def _row_block(A: sp.csr_matrix, r0: int, cols: np.ndarray) -> np.ndarray:
-    """``A[r0:r0 + 6][:, cols]`` as a dense array (``cols`` sorted; the same values, read directly)."""
-    block = np.zeros((6, len(cols)))
-    for r in range(6):
-        lo, hi = A.indptr[r0 + r], A.indptr[r0 + r + 1]
-        idx = A.indices[lo:hi]
-        pos = np.searchsorted(cols, idx)
-        hit = pos < len(cols)
-        hit[hit] = cols[pos[hit]] == idx[hit]
-        np.add.at(block[r], pos[hit], A.data[lo:hi][hit])
-    return block
-
-
 def _words_for_basis(p: int, basis: np.ndarray, wm: WrenchModel, tol: Tolerances) -> list[FreeMotion]:
     if not len(basis):
         return []

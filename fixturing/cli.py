@@ -373,10 +373,10 @@ def _locator_job(f) -> str:
                                           for n in jobs)
 
 
-def _more(count: int, what: str) -> None:
+def _more(count: int, what: str, where: str = "the JSON, CSV and report") -> None:
     """The line that stands for the rest of a list cut at :data:`LISTED`."""
     if count > LISTED:
-        print(f"  ... and {count - LISTED} more {what} (all of them in the JSON, CSV and report)")
+        print(f"  ... and {count - LISTED} more {what} (all of them in {where})")
 
 
 def _fixture(api, args) -> int:
@@ -434,6 +434,9 @@ def _fixture(api, args) -> int:
             print(f"  compare: {name}: {n} fixel(s), {total:.4g} N")
         for line in run.advice:
             print(f"  try: {line}")
+    for w in res.warnings[:LISTED]:
+        print(f"  warning: {w}")
+    _more(len(res.warnings), "warnings", "the JSON")
     _outputs(api, args, run, json_path=args.json, report=args.report, csv_path=args.csv, save=args.save)
     if syn is not None and not syn.ok:
         return EXIT_NO_FIXTURE

@@ -170,12 +170,12 @@ def _read_open_document(doc: Any, options: ReadOptions) -> Reading:
     """Read an open document."""
     check_density(options.density)
     records, _ = walk_document(doc)
-    check_records(records)
+    notes = check_records(records)
     marks = read_marks(records, doc, options.fixed_names, options.density)
     assembly = build_assembly(records, marks, options.gravity, options.deflection)
     user_labels(records, assembly.parts)
     return Reading(assembly=assembly, records=records, document=doc, marks=marks,
-                   warnings=joint_warnings(doc, records, marks.fixed))
+                   warnings=notes + joint_warnings(doc, records, marks.fixed))
 
 
 def _read_path(path: str, options: ReadOptions) -> Reading:
@@ -250,14 +250,13 @@ def _finish_shapes(records: list[SolidRecord], sources: list[SolidRecord],
     by ``fixed_names``; ``sources`` are the same solids as read (the
     importer's objects for STEP), whose marks give the masses.
     """
-    for k, rec in enumerate(records):
-        check_solid(rec, full=k < MAX_FULL_CHECKS)
+    notes = [note for k, rec in enumerate(records) if (note := check_solid(rec, full=k < MAX_FULL_CHECKS))]
     why = fixed_reasons(records, None, options.fixed_names)
     fixed = [bool(w) for w in why]
     marks = Marks(fixed=fixed, masses=masses(sources, fixed, check_density(options.density)),
                   friction=frictions(sources), fixed_by=why)
     assembly = build_assembly(records, marks, options.gravity, options.deflection)
-    return Reading(assembly=assembly, records=records, document=None, marks=marks)
+    return Reading(assembly=assembly, records=records, document=None, marks=marks, warnings=notes)
 
 
 def _read_step(path: str, options: ReadOptions) -> Reading:

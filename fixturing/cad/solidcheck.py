@@ -57,7 +57,7 @@ def check_states(records: Iterable[SolidRecord]) -> None:
                                  f"recompute failed, so its shape is stale); fix and recompute it")
 
 
-def check_solid(rec: SolidRecord, full: bool = True) -> None:
+def check_solid(rec: SolidRecord, full: bool = True) -> str | None:
     """Refuse a solid that is not closed, not valid, inside out or of about zero volume.
 
     Parameters
@@ -65,7 +65,14 @@ def check_solid(rec: SolidRecord, full: bool = True) -> None:
     rec : SolidRecord
     full : bool
         Also run OpenCASCADE's full check (``isValid``, a few milliseconds
-        per solid); closedness and volume are always checked.
+        per ordinary solid) when the solid has at most
+        :data:`MAX_FULL_EDGES` edges; closedness and volume are always
+        checked.
+
+    Returns
+    -------
+    str or None
+        A note when the full check was skipped for the solid's size.
 
     Raises
     ------
@@ -74,6 +81,12 @@ def check_solid(rec: SolidRecord, full: bool = True) -> None:
     """
     solid = rec.solid
     valid = True
+    note = None
+    edges = len(solid.Edges) if full else 0
+    if edges > MAX_FULL_EDGES:
+        full = False
+        note = (f"{_who(rec)}: OpenCASCADE's full geometry check skipped ({edges} edges, more than "
+                f"{MAX_FULL_EDGES}: it would take minutes); closedness and volume were checked")
     if full:
         try:
             valid = bool(solid.isValid())
@@ -99,6 +112,7 @@ def check_solid(rec: SolidRecord, full: bool = True) -> None:
     if not volume > _MIN_FILL * box_volume or not volume > 0:
         raise InputError(f"{_who(rec)}: its volume {volume:.3g} mm^3 is about zero for its size "
                          f"(self-intersecting or inside-out faces?); {_HINT}")
+    return note
 
 
 #: Distinct solids given OpenCASCADE's full check per document; beyond it
@@ -106,15 +120,26 @@ def check_solid(rec: SolidRecord, full: bool = True) -> None:
 #: shells and self-intersections whose volume cancels.
 MAX_FULL_CHECKS = 1000
 
+#: Largest solid (in edges) given OpenCASCADE's full check: its time grows
+#: faster than the edge count (measured on FreeCAD 0.20: 1.3 s for a
+#: 200-sided prism of 600 edges, 10 s for 1000 sides, 26 s for 2000).
+MAX_FULL_EDGES = 4000
 
-def check_records(records: list[SolidRecord]) -> None:
+
+def check_records(records: list[SolidRecord]) -> list[str]:
     """:func:`check_states`, then :func:`check_solid` on every record.
 
     Copies of one object (link arrays, links to one part) are checked
     once; the full check runs on the first :data:`MAX_FULL_CHECKS`
     distinct solids in document order.
+
+    Returns
+    -------
+    list of str
+        Notes on solids whose full check was skipped for their size.
     """
     check_states(records)
+    notes: list[str] = []
     done: set = set()
     for rec in records:
         key = (id(rec.owner) if rec.owner is not None else id(rec), len(rec.solid.Faces),
@@ -122,7 +147,10 @@ def check_records(records: list[SolidRecord]) -> None:
         if key in done:
             continue
         done.add(key)
-        check_solid(rec, full=len(done) <= MAX_FULL_CHECKS)
+        note = check_solid(rec, full=len(done) <= MAX_FULL_CHECKS)
+        if note:
+            notes.append(note)
+    return notes
 
 
-__all__ = ["check_records", "check_solid", "check_states"]
+__all__ = ["check_records", "check_solid", "check_states", "MAX_FULL_CHECKS", "MAX_FULL_EDGES"]

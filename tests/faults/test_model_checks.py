@@ -299,3 +299,30 @@ def test_every_part_fixed_says_which_and_by_what(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "Lid" in proc.stdout
     assert digests(path) == before
+
+
+def test_full_geometry_check_is_skipped_with_a_note_on_a_solid_of_many_edges(tmp_path, monkeypatch):
+    from fixturing.cad import solidcheck
+
+    path = save_doc(tmp_path / "two.FCStd", _two_boxes)
+    run = fx.analyze_path(path)
+    assert not [w for w in run.analysis.warnings if "geometry check skipped" in w]
+    monkeypatch.setattr(solidcheck, "MAX_FULL_EDGES", 11)  # a box has 12 edges
+    run = fx.analyze_path(path)
+    notes = [w for w in run.analysis.warnings if "geometry check skipped" in w]
+    assert len(notes) == 3 and all("12 edges, more than 11" in w for w in notes), run.analysis.warnings
+    assert any(w.startswith("Left") for w in notes)
+    assert run.analysis.verdict == "neutral"  # the analysis goes on
+
+
+def test_fixture_prints_the_runs_warnings(tmp_path):
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "resources" / "examples" / "table_and_boxes.FCStd"
+    proc = cli("fixture", example, "--mode", "gravity", "--fewest", "--time-limit", "0.01",
+               "--json", tmp_path / "r.json")
+    assert proc.returncode == 3, proc.stderr
+    lines = [ln.strip() for ln in proc.stdout.splitlines() if ln.strip().startswith("warning:")]
+    data = json.loads((tmp_path / "r.json").read_text())
+    assert data["warnings"] and lines == [f"warning: {w}" for w in data["warnings"]]
+    assert any("time limit" in ln for ln in lines)

@@ -157,7 +157,11 @@ def test_fixel_lp_on_many_cone_columns_gives_a_verified_fixture_whose_forces_bal
     cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
     syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
     assert syn.ok, syn.message
-    assert [s.get("method") for s in syn.solves if s["lp"] == "gravity"] == ["interior point, crossover"]
+    from fixturing.core import lp
+
+    # The interior-point path needs highspy; SciPy's backend keeps the simplex.
+    ipm = "interior point, crossover" if lp.resolve_backend(None) == "highspy" else None
+    assert [s.get("method") for s in syn.solves if s["lp"] == "gravity"] == [ipm]
     assert syn.fixels and all(f.force > 0 for f in syn.fixels)
     for f in syn.fixels:
         face = parts[f.part].face_by_name(f.face)
@@ -190,9 +194,12 @@ def test_centred_forces_load_every_cone_edge_and_lock_the_box(monkeypatch):
     load in some equilibrium (an edge and the opposite edge of the same cone share a
     corner's W / 4), so the centred equilibrium loads all of them, balances the weight,
     stays within its bound, and proves the box still."""
+    from fixturing.core import lp
     from fixturing.core.contacts import find_contacts
     from fixturing.core.frictional import CENTRED_BOUND, centred_forces
 
+    if lp.resolve_backend(None) != "highspy":
+        pytest.skip("the centred forces need highspy's interior-point method")
     monkeypatch.setattr(stability, "QP_MAX_POINTS", 0)
     parts = tower(1)
     asm = Assembly(parts, friction=FrictionSettings(mu=0.5))

@@ -52,12 +52,21 @@ def fixel_face(run, fixel):
     return obj.Shape.Faces[int(fixel.face[4:]) - 1]
 
 
+def _text(value) -> str:
+    """A property value as text; a wrapper object (FreeCAD 1.0's ShapeMaterial) by
+    its type, name and UUID, not by its memory address, which a new wrapper changes."""
+    text = str(value)
+    if " at 0x" in text:
+        text = f"{type(value).__name__} {getattr(value, 'Name', '')} {getattr(value, 'UUID', '')}"
+    return text
+
+
 def state(doc, names):
     """What a user sees of the named objects, as strings."""
     out = {}
     for name in names:
         obj = doc.getObject(name)
-        props = {p: str(getattr(obj, p)) for p in obj.PropertiesList if p not in ("Shape", "ExpressionEngine")}
+        props = {p: _text(getattr(obj, p)) for p in obj.PropertiesList if p not in ("Shape", "ExpressionEngine")}
         props["Shape"] = f"{obj.Shape.BoundBox} {obj.Shape.Volume:.9f}"
         out[name] = props
     return out

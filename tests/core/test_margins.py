@@ -61,11 +61,12 @@ def test_support_margin_is_the_distance_of_the_com_to_the_support_edge():
     asm, cts = _box_on_floor(x0=170.0)  # COM at 220: outside by 20
     assert support_margin(asm, cts, 1) == pytest.approx(-20.0, abs=1e-6)
     # COM over the floor's edge (x = 200), up to round-off: on the edge, not "outside".
-    asm, cts = _box_on_floor(x0=150.0 + 3e-14)
+    asm, cts = _box_on_floor(x0=150.0 + 1e-9)
     assert support_margin(asm, cts, 1) == 0.0
-    # The round-off band is the tolerance object's: without it the 3e-14 mm shows.
+    # The round-off band is the tolerance object's: without it the 1e-9 mm shows
+    # (far above the 3e-14 mm spacing of floats at 200 mm, so on every platform).
     raw = support_margin(asm, cts, 1, Tolerances(support_edge=0.0))
-    assert raw != 0.0 and abs(raw) < 1e-12
+    assert raw != 0.0 and abs(raw) < 1e-8
     asm, cts = _box_on_floor(x0=150.05)  # 0.05 mm outside, inside a 1e-2 band of the 50 mm spread
     assert support_margin(asm, cts, 1) == pytest.approx(-0.05, abs=1e-9)
     assert support_margin(asm, cts, 1, Tolerances(support_edge=1e-2)) == 0.0

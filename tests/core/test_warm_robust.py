@@ -88,17 +88,22 @@ def test_shared_matrix_lp_matches_fresh_solves():
     assert lpw.solve(np.array([-1.0, 0.0])).status in lp.NO_FEASIBLE_POINT_IF_BOUNDED
 
 
+def _two_syntheses(make, mode, **other):
+    """The scene ``make()``, its default synthesis and one with the settings ``other``."""
+    asm = Assembly(make())
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    return (asm, synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode)),
+            synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode, **other)))
+
+
 @pytest.mark.parametrize("name, make, mode", CASES, ids=[c[0] for c in CASES])
 def test_default_sequence_keeps_earlier_fixels(name, make, mode):
     """Seed 000's sequence (the default) reuses the fixels of earlier load
     cases as fixed contacts, so it never needs more fixels than the shared
     LP, whose cases share fixels only through a lower cost."""
-    asm = Assembly(make())
-    tol = Tolerances().resolved(asm.size)
-    contacts = find_contacts(asm, tol).contacts
-    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
-    seq = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode))
-    shared = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode, shared_cases=True))
+    _, seq, shared = _two_syntheses(make, mode, shared_cases=True)
     assert seq.ok and shared.ok, (seq.message, shared.message)
     assert seq.verification.cases_held == seq.verification.cases_total > 1
     assert len(seq.fixels) <= len(shared.fixels)
@@ -109,12 +114,7 @@ def test_default_sequence_warm_equals_rebuilt(name, make, mode):
     """Seed 000's sequence on one warm-started LP (earlier fixels added as
     columns) gives the fixture of rebuilding every case's LP with the earlier
     fixels as fixed contacts (``warm_start=False``)."""
-    asm = Assembly(make())
-    tol = Tolerances().resolved(asm.size)
-    contacts = find_contacts(asm, tol).contacts
-    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
-    warm = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode))
-    cold = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode, warm_start=False))
+    asm, warm, cold = _two_syntheses(make, mode, warm_start=False)
     assert warm.ok and cold.ok, (warm.message, cold.message)
     key = lambda f: (f.part, f.face, tuple(np.round(f.point, 6)))  # noqa: E731
     assert len(warm.fixels) == len(cold.fixels)

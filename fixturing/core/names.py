@@ -2,7 +2,8 @@
 
 A key matches a part's unique name (its full path, e.g. ``Model.Wheel.Body``),
 its selection path (as the GUI picks it through links), its label, its object
-name, or one component of its path.  A key with
+name, one component of its path, or the product of a numbered label (``Bracket``
+for the STEP solids ``Bracket#1`` and ``Bracket#2``).  A key with
 ``*``, ``?`` or ``[`` is a wildcard pattern (``fnmatch``) and may match many
 parts; a plain key that matches several parts is an error that lists them,
 so that ``--fixed Body`` never silently means three parts.
@@ -26,7 +27,14 @@ def is_pattern(key: str) -> bool:
 
 def _keys(part: Part) -> list[str]:
     comps = [c for c in part.name.split("#")[0].split(".") if c]
-    return [part.name, part.label, part.object_name, *comps]
+    product = _product(part.label)
+    return [part.name, part.label, part.object_name, *comps, *([product] if product else [])]
+
+
+def _product(label: str) -> str:
+    """The product a numbered label belongs to: ``Bracket`` for ``Bracket#2``, else ''."""
+    base, sep, number = label.rpartition("#")
+    return base if sep and base and number.isdigit() else ""
 
 
 def _listing(assembly: Assembly, idx: Sequence[int], limit: int = 12) -> str:
@@ -71,8 +79,10 @@ def find_parts(assembly: Assembly, key: str, *, option: str, many: bool = False)
         names = _listing(assembly, range(len(parts)), 20)
         raise InputError(f"{option} {key}: no part has this name; parts: {names}")
     if len(hits) > 1 and not many and not is_pattern(key):
+        every = (f"'{key}#*' for all of them" if all(_product(parts[i].label) == key for i in hits)
+                 else "a wildcard pattern for all of them")
         raise InputError(f"{option} {key} matches {len(hits)} parts: {_listing(assembly, hits)}; "
-                         "give the full name (or a wildcard pattern for all of them)")
+                         f"give the full name (or {every})")
     return hits
 
 

@@ -78,3 +78,11 @@ def test_cli_and_json_name_the_falling_solid_by_its_product(tmp_path):
     proc = cli("analyze", step, "--fixed", "Plate", "Bracket#2", "--json", out)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(out.read_text())["verdict"] in ("stable", "neutral")
+    # the product's name alone names both its solids: an error that lists them and says how to take all
+    proc = cli("analyze", step, "--fixed", "Plate", "Bracket")
+    assert proc.returncode == 2
+    assert "--fixed Bracket matches 2 parts: Bracket#1" in proc.stderr and "'Bracket#*'" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    proc = cli("analyze", step, "--fixed", "Bracket#*", "--json", out)
+    assert proc.returncode == 0, proc.stderr
+    assert [p["label"] for p in json.loads(out.read_text())["parts"] if p["fixed"]] == ["Bracket#1", "Bracket#2"]

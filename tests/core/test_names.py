@@ -56,3 +56,27 @@ def test_bond_groups_join_every_part_to_the_first():
     assert bond_pairs(asm, ["Support", "Wheel", "Triangle"]) == [(0, 1), (0, 2)]
     with pytest.raises(InputError, match="at least two"):
         bond_pairs(asm, ["Wheel"])
+
+
+def _step_like():
+    """A STEP-style assembly: product ``Bracket`` placed twice (``Bracket#1``, ``Bracket#2``), and a ``Plate``."""
+    parts = []
+    for k, label in enumerate(("Plate", "Bracket#1", "Bracket#2")):
+        p = box_part(f"Solid{k + 1}", (10, 10, 10), (20 * k, 0, 0), fixed=False)
+        p.label, p.object_name = label, f"Solid{k + 1}"
+        parts.append(p)
+    return Assembly(parts)
+
+
+def test_a_product_name_names_its_numbered_solids_and_asks_which():
+    asm = _step_like()
+    assert find_parts(asm, "Bracket#2", option="--fixed") == [2]
+    with pytest.raises(InputError, match=r"--fixed Bracket matches 2 parts: Bracket#1 \(Solid2\), "
+                                         r"Bracket#2 \(Solid3\); give the full name \(or 'Bracket#\*' for all"):
+        find_parts(asm, "Bracket", option="--fixed")
+    assert find_all(asm, ["Bracket"], option="--exclude", many=True) == [1, 2]
+    assert find_all(asm, ["Bracket#*"], option="--fixed") == [1, 2]
+    # a label that merely contains '#' with no number after it is not a product's solid
+    asm.parts[0].label = "Plate#top"
+    with pytest.raises(InputError, match="no part has this name"):
+        find_parts(asm, "Plate", option="--fixed")

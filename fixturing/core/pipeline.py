@@ -473,6 +473,8 @@ def run_fixture(assembly: Assembly, options: FixtureOptions | None = None, *,
     t_cand = time.perf_counter() - t0
     if cand.cut_short:
         res.warnings.append("time limit: " + cand.cut_short)
+    if cand.thinned:
+        res.warnings.append(cand.thinned)
 
     def advice(unheld: list[int]) -> list[str]:
         clr = options.regions.clearance

@@ -34,6 +34,16 @@ APPROACH_WORDS = {
 }
 
 
+#: Curved-face sample points a model offers the fixel LP at most (before the
+#: approach and ray tests); beyond, each face keeps a bounded number of its
+#: samples, spread over it (:func:`sample_cap`, :func:`sample_order`).
+MAX_CURVED_SAMPLES = 6000
+
+#: A thinned curved face keeps at least this many samples: its extremes
+#: along the three axes and of its normal (up to 12 points) come first.
+MIN_FACE_SAMPLES = 12
+
+
 @dataclass
 class Region:
     """A convex planar piece of an open face where one fixel may go.
@@ -95,6 +105,8 @@ class CandidateSet:
     excluded: dict[str, str] = field(default_factory=dict)
     #: Empty, or why some faces were not visited (the run's time limit).
     cut_short: str = ""
+    #: Empty, or how the curved faces' samples were thinned (a large model).
+    thinned: str = ""
 
 
 @dataclass
@@ -116,6 +128,10 @@ class RegionSettings:
     margin : float
         Extra shrink (fraction of the face size) that keeps fixels off
         region boundaries.
+    max_samples : int
+        Curved-face sample points that may become fixel candidates in all;
+        a model with more keeps at most a per-face number of each face's
+        samples (:func:`sample_cap`).  0 keeps every sample.
     """
 
     forbid: list[str] = field(default_factory=list)
@@ -123,6 +139,7 @@ class RegionSettings:
     tip_radius: float = 0.0
     clearance: float = 0.0
     margin: float = 0.02
+    max_samples: int = MAX_CURVED_SAMPLES
 
 
 def parse_forbidden(assembly: Assembly, forbid: list[str]) -> tuple[set[int], set[tuple[int, str]]]:
@@ -546,6 +563,13 @@ def build_candidates(
             continue
         items.extend((i, True, f) for f in part.planar_faces)
         items.extend((i, False, f) for f in part.curved_faces)
+    counts = [len(f.points) for i, planar, f in items
+              if not planar and (i, f.name) not in forbid_faces]
+    cap = sample_cap(counts, settings.max_samples)
+    if cap is not None:
+        cs.thinned = (f"candidate regions: the curved faces have {sum(counts)} sample points, more "
+                      f"than {settings.max_samples}; at most {cap} of each face's (its extremes, "
+                      "then spread over it) were offered as fixel points")
     end = budget.stage_end(budget.CANDIDATE_SHARE)
     done: list[tuple[list, list, dict] | None] = [None] * len(items)
     visited = 0
@@ -563,7 +587,7 @@ def build_candidates(
                                     settings, tol, bboxes)
         else:
             done[k] = ([], _curved_samples(assembly, i, face, by_part.get(i, []), gap, clearance,
-                                           settings, bboxes), {})
+                                           settings, bboxes, cap), {})
         visited += 1
     for item in done:
         if item is not None:
@@ -645,19 +669,99 @@ def _typical_size(assembly: Assembly) -> float:
 
 
 def _curved_samples(assembly, i, cf: CurvedFace, contacts, gap, clearance, settings,
-                    bboxes) -> list[SamplePoint]:
-    out = []
+                    bboxes, cap: int | None = None) -> list[SamplePoint]:
+    """The open, reachable samples of one curved face (at most ``cap``, in face order).
+
+    With a cap the samples are tested in :func:`sample_order` (extremes
+    first, then spread) until ``cap`` of them pass.
+    """
     contact_pts = [c.points for c in contacts if i in (c.a, c.b)]
     cpts = np.vstack(contact_pts) if contact_pts else np.zeros((0, 3))
-    for p, n in zip(cf.points, cf.normals):
+    thin = cap is not None and len(cf.points) > cap
+    order = sample_order(cf.points, cf.normals) if thin else range(len(cf.points))
+    keep = []
+    for k in order:
+        p, n = cf.points[k], cf.normals[k]
         if not _approach_ok(n, settings.approach):
             continue
         if len(cpts) and np.min(np.linalg.norm(cpts - p, axis=1)) <= max(settings.tip_radius, 2 * gap):
             continue
         if _ray_blocked(assembly, i, p, n, clearance, gap, bboxes):
             continue
-        out.append(SamplePoint(i, cf.name, p.copy(), -n))
-    return out
+        keep.append(k)
+        if thin and len(keep) >= cap:
+            break
+    return [SamplePoint(i, cf.name, cf.points[k].copy(), -cf.normals[k]) for k in sorted(keep)]
+
+
+def sample_cap(counts: list[int], budget_total: int) -> int | None:
+    """Samples each curved face may keep so that all keep about ``budget_total``.
+
+    Parameters
+    ----------
+    counts : list of int
+        Sample points of each curved face that may carry fixels.
+    budget_total : int
+        The model's bound (:data:`MAX_CURVED_SAMPLES`); 0 or less: no bound.
+
+    Returns
+    -------
+    int or None
+        None when the faces have at most ``budget_total`` samples in all
+        (every sample is kept: small models are unchanged).  Else the
+        largest cap ``c`` (at least :data:`MIN_FACE_SAMPLES`) with
+        ``sum(min(n, c)) <= budget_total``: faces with fewer samples keep
+        them all, the larger ones are thinned to ``c``.
+    """
+    n = np.asarray(counts, dtype=np.int64)
+    if budget_total <= 0 or int(n.sum()) <= budget_total:
+        return None
+    lo, hi = 0, int(n.max())  # sum(min(n, lo)) <= budget_total < sum(min(n, hi))
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if int(np.minimum(n, mid).sum()) <= budget_total:
+            lo = mid
+        else:
+            hi = mid
+    return max(lo, MIN_FACE_SAMPLES)
+
+
+def sample_order(points: np.ndarray, normals: np.ndarray):
+    """Indices of a curved face's samples: its extremes first, then farthest first.
+
+    The extremes are the samples of least and greatest x, y and z, then of
+    least and greatest normal component along each axis (the corners of
+    the face and the directions it can be pushed in, what a fixel LP's
+    vertex picks).  Then each next index is the sample farthest from those
+    taken, in position (relative to the face's size) and normal together.
+
+    Parameters
+    ----------
+    points, normals : (k, 3) arrays
+
+    Yields
+    ------
+    int
+    """
+    n = len(points)
+    if n == 0:
+        return
+    size = max(float(np.linalg.norm(np.ptp(points, axis=0))), 1e-12)
+    X = np.hstack([points / size, normals])
+    taken = np.zeros(n, dtype=bool)
+    dist = np.full(n, np.inf)
+    seeds = np.r_[np.argmin(points, axis=0), np.argmax(points, axis=0),
+                  np.argmin(normals, axis=0), np.argmax(normals, axis=0)]
+    for k in seeds:
+        if not taken[k]:
+            taken[k] = True
+            dist = np.minimum(dist, np.linalg.norm(X - X[k], axis=1))
+            yield int(k)
+    while not taken.all():
+        k = int(np.argmax(np.where(taken, -1.0, dist)))
+        taken[k] = True
+        dist = np.minimum(dist, np.linalg.norm(X - X[k], axis=1))
+        yield k
 
 
 def _ray_blocked(assembly: Assembly, i: int, p: np.ndarray, n: np.ndarray, clearance: float,

@@ -21,6 +21,11 @@ import scipy.sparse as sp
 from . import budget, lp
 
 
+#: HiGHS' dual edge-weight strategy of the warm re-solves (1 = Devex; the
+#: first solve keeps HiGHS' default choice).
+WARM_EDGE_WEIGHTS = 1
+
+
 class SharedMatrixLP:
     """Minimise ``c @ x`` s.t. ``A_eq x = b``, ``A_ub x <= b_ub``, bounds; ``b`` varies.
 
@@ -104,9 +109,16 @@ class SharedMatrixLP:
         t0 = time.perf_counter()
         if self._h is None:
             self._h = self._build(b_eq)
-        elif self.n_eq:
-            idx = np.arange(self.n_eq, dtype=np.int32)
-            self._h.changeRowsBounds(self.n_eq, idx, b_eq, b_eq)
+        else:
+            if self.n_eq:
+                idx = np.arange(self.n_eq, dtype=np.int32)
+                self._h.changeRowsBounds(self.n_eq, idx, b_eq, b_eq)
+            # Warm re-solves price by Devex: the dual steepest-edge weights
+            # that HiGHS would set up again for every row cost more than they
+            # save after a right-hand side change (100-box toppling tower,
+            # robust: the twelve later cases took about the same number of
+            # pivots in half the CPU time).
+            self._h.setOptionValue("simplex_dual_edge_weight_strategy", WARM_EDGE_WEIGHTS)
         limit = lp._effective_time_limit(self.time_limit)
         # The same limit a fresh solve would get (and never past the run's deadline).
         nnz = int(self.A_eq.nnz + (0 if self.A_ub is None else self.A_ub.nnz))
@@ -174,4 +186,4 @@ class SharedMatrixLP:
         return res
 
 
-__all__ = ["SharedMatrixLP"]
+__all__ = ["SharedMatrixLP", "WARM_EDGE_WEIGHTS"]

@@ -308,6 +308,7 @@ class _KeptCases:
         self.base, self.nr, self.sbase, self.ns = base, nr, sbase, ns
         self.n_force = nr + ns * self.prob.edges
         self.n_kept = 0
+        self._no_contacts: WrenchModel | None = None
         self.lp = SharedMatrixLP(c, A_eq=A_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
                                  backend=problem.backend, warm=True)
 
@@ -315,7 +316,17 @@ class _KeptCases:
         """Add the columns of the fixels ``added`` (``x`` and ``threshold`` are not used)."""
         if not added:
             return
-        wm = fixture_wrench(self.problem.assembly, [], added)
+        asm = self.problem.assembly
+        if asm.frictionless:
+            # All new columns in one vectorised pass (entry for entry
+            # fixture_wrench's), on the contact-free matrix built once.
+            from .verification import with_fixels
+
+            if self._no_contacts is None:
+                self._no_contacts = build_wrench(asm, [])
+            wm = with_fixels(asm, self._no_contacts, [], added)
+        else:
+            wm = fixture_wrench(asm, [], added)
         k = wm.n_columns
         self.lp.add_columns(wm.W, KEPT_COST * _cost_ramp(self.n_kept, k, self.n_force))
         self.n_kept += k

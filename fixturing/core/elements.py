@@ -742,7 +742,7 @@ def _realisable(case: _Case, x: np.ndarray, pairs, threshold: float) -> bool:
 
 def _extract(problem, case: _Case, x: np.ndarray, pairs) -> tuple[list[Fixel], list[FixtureElement]]:
     tol = problem.tol
-    fixels = fixel_lp._extract(case.prob, x, case.base, case.nr, case.sbase, case.ns, tol.fixel_force)
+    fixels = fixel_lp._extract(case.prob, x, case.base, case.nr, case.sbase, case.ns, tol.fixel_force, tol)
     forces = [float(x[cc].sum()) for cc in case.cfg_cols]
     fmax = max(forces + [f.force / case.prob.F for f in fixels] + [1e-300])
     out = []

@@ -226,7 +226,7 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
             smp = res.x[sbase:sbase + ns * prob.edges].reshape(ns, prob.edges).sum(1) if ns else res.x[:0]
             seq.big_m = max(seq.big_m, 3.0 * float(np.max(res.x[base:base + nr], initial=0.0)),
                             3.0 * float(np.max(smp, initial=0.0)))
-            new = _extract(prob, res.x, base, nr, sbase, ns, problem.tol.fixel_force)
+            new = _extract(prob, res.x, base, nr, sbase, ns, problem.tol.fixel_force, problem.tol)
         if not problem.assembly.frictionless:
             # Friction can hold a load case with no fixel at all: drop the
             # LP's round-off forces.
@@ -405,7 +405,7 @@ def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: flo
     limit = end - reserve - time.perf_counter()
 
     def fixels_of(x):
-        return _merge_new(_extract(prob, x, base, nr, sbase, ns, problem.tol.fixel_force), [],
+        return _merge_new(_extract(prob, x, base, nr, sbase, ns, problem.tol.fixel_force, problem.tol), [],
                           problem.tol)
 
     h_fixels = fixels_of(heur.x)
@@ -446,7 +446,8 @@ def _no_mechanism(problem: FixelProblem, prob: _Problem, x: np.ndarray, base, nr
     """True when the fixels of ``x`` leave no non-level zero-work motion (as verification asks)."""
     from .stability import nonlevel_zero_work
 
-    fixels = _merge_new(_extract(prob, x, base, nr, sbase, ns, problem.tol.fixel_force), [], problem.tol)
+    fixels = _merge_new(_extract(prob, x, base, nr, sbase, ns, problem.tol.fixel_force, problem.tol), [],
+                        problem.tol)
     wm = fixture_wrench(problem.assembly, problem.contacts, fixels)
     g = np.asarray(problem.assembly.gravity, float)
     down = g / (np.linalg.norm(g) or 1.0)
@@ -476,7 +477,7 @@ def fewest_joint(problem: FixelProblem, settings: SynthesisSettings, lp_fixels: 
     notify(problem.progress, "synthesis", "fewest fixels, all load cases")
     points = _joint_points(problem.candidates, [replace(f) for f in lp_fixels], problem.tol)
     chosen, gap, stat, res = _joint_mip(problem.assembly, problem.contacts, points, problem.cases,
-                                        settings, problem.backend, big_m)
+                                        settings, problem.backend, big_m, n_start=len(lp_fixels))
     return FewestAnswer(fixels=chosen, mip_gap=gap, solves=[stat], result=res)
 
 
@@ -818,9 +819,24 @@ def _extract_vertex(prob: _Problem, x: np.ndarray, owner: np.ndarray, threshold:
     return out
 
 
-def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: float) -> list[Fixel]:
+def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: float,
+             tol: Tolerances | None = None) -> list[Fixel]:
+    """The fixels of a parametric LP (or MIP) solution ``x``.
+
+    A region's fixel is at ``(ds, dt) / c``.  The solver meets the
+    half-plane rows ``a . (ds, dt) <= b c`` only to its feasibility
+    tolerance, which the division by a small force ``c`` magnifies: on a
+    disc's 100 mm face a fixel of 6e-5 of the largest force came out
+    0.05 mm outside its region, 500 times verification's slack.  A point
+    outside by more than half of that slack (``tol.region_slack``) is moved
+    to the nearest point of the region's polygon; its moment about any
+    point changes by ``c`` times that distance, which is of the order of
+    the solver's own tolerance on those rows.  Points within it are kept
+    as they are.
+    """
     out = []
     ke = prob.edges
+    slack = 0.5 * (tol or Tolerances()).region_slack
     smp_force = x[sbase:sbase + ns * ke].reshape(ns, ke).sum(1) if ns else np.zeros(0)
     cmax = max(float(np.max(x[base:base + nr], initial=0)), float(np.max(smp_force, initial=0)), 1e-300)
     for k, reg in enumerate(prob.regions):
@@ -829,6 +845,8 @@ def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: floa
             continue
         s = x[base + nr + k] / ck * prob.L
         t = x[base + 2 * nr + k] / ck * prob.L
+        if not reg.contains(s, t, slack * max(prob.assembly.parts[reg.part].size, 1.0)):
+            s, t = _nearest_in_polygon(reg.polygon, s, t)
         ci = prob.region_ids[k]
         out.append(Fixel(reg.part, reg.face, reg.point(s, t), reg.normal.copy(), ck * prob.F, ci, np.array([s, t])))
     for k, smp in enumerate(prob.samples):
@@ -838,6 +856,18 @@ def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: floa
         out.append(Fixel(smp.part, smp.face, smp.point.copy(), smp.normal.copy(), ck * prob.F,
                          getattr(smp, "region", -1), getattr(smp, "st", np.full(2, np.nan)).copy()))
     return out
+
+
+def _nearest_in_polygon(polygon: np.ndarray, s: float, t: float) -> tuple[float, float]:
+    """The point of a convex polygon's boundary nearest to an outside point ``(s, t)``."""
+    a = np.asarray(polygon, float)
+    d = np.roll(a, -1, axis=0) - a
+    p = np.array([s, t], float)
+    length2 = np.einsum("ij,ij->i", d, d)
+    u = np.clip(np.einsum("ij,ij->i", p - a, d) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    foot = a + u[:, None] * d
+    best = int(np.argmin(np.einsum("ij,ij->i", foot - p, foot - p)))
+    return float(foot[best, 0]), float(foot[best, 1])
 
 
 def _stat(name, res) -> dict:
@@ -925,8 +955,15 @@ def _joint_points(candidates: CandidateSet, kept: list[Fixel], tol: Tolerances) 
 
 
 def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: SynthesisSettings, backend,
-               big_m: float = 0.0):
-    """Fewest fixels holding every load case; binaries shared by all cases."""
+               big_m: float = 0.0, n_start: int = 0):
+    """Fewest fixels holding every load case; binaries shared by all cases.
+
+    The first ``n_start`` points (the LP sequence's fixels) start the MIP
+    (:func:`_joint_start`), and its answer is never a larger set than
+    theirs: at its time limit HiGHS' best may have more fixels than the LP
+    (26 against 16 on a 200-sided disc in 20 s), and then the start is
+    the answer, with the gap of its own count.
+    """
     wm = fixture_wrench(assembly, contacts, points)
     n_p = len(points)
     per = wm.n_columns
@@ -958,13 +995,54 @@ def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: Synthes
     ub[n_case * per:] = 1.0
     integrality = np.zeros(n_var, dtype=int)
     integrality[n_case * per:] = 1
+    start = _joint_start(wm, owner, fcols, cases, n_start, n_p, M, backend) if n_start else None
     res = lp.solve(c, A_eq=A_eq, b_eq=b_eq, A_ub=A_ub, b_ub=np.zeros(len(r)), ub=ub,
-                   integrality=integrality, time_limit=settings.time_limit, backend=backend)
+                   integrality=integrality, time_limit=settings.time_limit, backend=backend,
+                   start=start)
     stat = _stat("fewest-joint", res)
+    stat["start_fixels"] = n_start if start is not None else None
+    if start is not None and not (res.ok and res.x is not None and c @ res.x < c @ start - 1e-9):
+        # HiGHS found nothing better than the start (or nothing at all).
+        obj = float(c @ start)
+        lower = 0.0
+        if res.x is not None and np.isfinite(res.objective) and np.isfinite(res.mip_gap):
+            lower = res.objective * (1.0 - min(max(res.mip_gap, 0.0), 1.0))
+        gap = float(min(1.0, max(0.0, (obj - lower) / obj))) if obj > 0 else 0.0
+        stat["answer"] = "start"
+        return points[:n_start], gap, stat, res
     if not res.ok:
         return None, float("nan"), stat, res
     z = res.x[n_case * per:]
     return [points[j] for j in range(n_p) if z[j] > 0.5], res.mip_gap, stat, res
+
+
+def _joint_start(wm, owner: np.ndarray, fcols: np.ndarray, cases, n_start: int, n_p: int, M: float,
+                 backend) -> np.ndarray | None:
+    """A start of the joint MIP: the first ``n_start`` points open, each case's forces on them.
+
+    One small LP per load case over the contacts' columns and those
+    points' columns (least force).  None when a case is not held by them
+    or a point's force exceeds the big-M ``M``.
+    """
+    per = wm.n_columns
+    n_case = len(cases)
+    cols = np.flatnonzero(owner < n_start)
+    point_cols = np.flatnonzero((owner >= 0) & (owner < n_start))
+    cost = np.zeros(per)
+    cost[point_cols] = 1.0
+    x = np.zeros(n_case * per + n_p)
+    W = wm.W[:, cols]
+    for k, (_, g) in enumerate(cases):
+        res = lp.solve(cost[cols], A_eq=W, b_eq=-g, backend=backend)
+        if not res.ok or res.x is None:
+            return None
+        f = np.zeros(per)
+        f[cols] = np.maximum(res.x, 0.0)
+        if np.bincount(owner[point_cols], weights=f[point_cols], minlength=n_start).max(initial=0.0) > M:
+            return None
+        x[k * per:(k + 1) * per] = f
+    x[n_case * per:n_case * per + n_start] = 1.0
+    return x
 
 
 def _merge_new(new: list[Fixel], kept: list[Fixel], tol: Tolerances) -> list[Fixel]:

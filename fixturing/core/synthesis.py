@@ -194,7 +194,10 @@ def _fewest_else_lp(problem: FixelProblem, settings: SynthesisSettings, t_start:
             return replace(alt, message=alt.message + note, rejected=result.rejected)
     fallback, solves = lp_fixture()
     if not fallback.ok:
-        return result
+        # Neither holds: say so for both (no fixel is shown for a failed fixture).
+        lp_note = (f" (fewest: the LP fixture with {len(fallback.rejected)} fixels failed verification "
+                   "too: " + "; ".join(fallback.verification.messages) + ")")
+        return replace(result, message=result.message + lp_note)
     note = (" (fewest: the mixed-integer answer with "
             f"{len(result.rejected)} fixels failed verification: "
             + "; ".join(result.verification.messages) + ")")

@@ -268,3 +268,78 @@ def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration(monkey
                    lb=arr["lb"], ub=arr["ub"])
     assert plain.ok and cut.ok
     assert plain.objective < 1.5 < 2.0 - 1e-6 <= cut.objective
+
+
+def _disc(n: int):
+    """A disc (radius 50 mm, 10 mm thick) of ``n`` side faces standing on its rim on a fixed floor."""
+    from fixturing.core.polyhedron import prism_part
+
+    ang = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    # prism_part's profile is (z, x) for an extrusion along Y.
+    disc = prism_part("Disc", np.column_stack((50.0 * np.cos(ang) + 50.0, 50.0 * np.sin(ang))), 10.0, axis="y")
+    return Assembly([disc, _floor()])
+
+
+def test_robust_fixels_on_a_200_sided_disc_lie_in_their_regions_and_verify():
+    # The LP's fixels of least force (1e-4 of the largest) sit at (ds, dt) / c: the
+    # solver's tolerance on the half-plane rows, divided by that small c, put them
+    # 0.05 mm outside the 200-gon faces' regions, and verification rejected the
+    # fixture (the LP's, and so the fewest-fixel fallback's).
+    asm = _disc(200)
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    syn = synthesize(asm, between, cand, res.tolerances, SynthesisSettings(mode="robust"))
+    assert syn.ok and syn.verification.ok, syn.message
+    assert syn.verification.cases_held == syn.verification.cases_total
+    big = [f for f in syn.fixels if cand.regions[f.region].area > 5000.0]
+    assert big, "no fixel on the disc's flat faces"
+    slack = res.tolerances.region_slack * asm.parts[0].size
+    for f in syn.fixels:
+        reg = cand.regions[f.region]
+        assert reg.contains(f.st[0], f.st[1], slack), f.face
+        assert np.allclose(reg.point(*f.st), f.point)
+
+
+def test_extracted_fixel_of_tiny_force_outside_its_region_is_moved_onto_it():
+    asm = _disc(12)
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    prob = fixel_lp._Problem(asm, between, cand, [], 0.0)
+    g = fixel_lp.fixel_problem(asm, between, cand, res.tolerances, SynthesisSettings()).gravity
+    c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns = fixel_lp._case_problem(prob, g, SynthesisSettings(), False)
+    k = max(range(nr), key=lambda j: prob.regions[j].area)
+    reg = prob.regions[k]
+    far = reg.polygon[0] * 1.01           # 1 % past a corner: outside
+    near = reg.polygon[0] * (1 + 1e-12)   # within verification's slack: kept as it is
+    x = np.zeros(len(c))
+    x[base + (k + 1) % nr] = 1.0          # the largest force, at another region's centre
+    x[base + k] = 1e-4
+    x[base + nr + k], x[base + 2 * nr + k] = 1e-4 * far / prob.L
+    got = fixel_lp._extract(prob, x, base, nr, sbase, ns, res.tolerances.fixel_force, res.tolerances)
+    moved = [f for f in got if f.region == prob.region_ids[k]]
+    assert len(moved) == 1
+    assert reg.contains(moved[0].st[0], moved[0].st[1], 1e-9)
+    assert np.linalg.norm(moved[0].st - reg.polygon[0]) < 0.011 * np.linalg.norm(reg.polygon[0])
+    assert np.allclose(moved[0].point, reg.point(*moved[0].st))
+    x[base + nr + k], x[base + 2 * nr + k] = 1e-4 * near / prob.L
+    kept = [f for f in fixel_lp._extract(prob, x, base, nr, sbase, ns, res.tolerances.fixel_force,
+                                         res.tolerances) if f.region == prob.region_ids[k]]
+    assert np.allclose(kept[0].st, near, rtol=1e-9, atol=0)
+
+
+def test_robust_fewest_on_a_200_sided_disc_is_verified_and_never_above_the_lp_count():
+    # In 20 s (here 3) the joint MIP's best had more fixels than the LP (26 against
+    # 16); it is now started from the LP's fixels and never answers with more.
+    asm = _disc(200)
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    syn = synthesize(asm, between, cand, res.tolerances,
+                     SynthesisSettings(mode="robust", fewest=True, time_limit=3.0))
+    assert syn.ok and syn.verification.ok, syn.message
+    assert syn.verification.cases_held == syn.verification.cases_total == 13
+    assert 0 < len(syn.fixels) <= syn.lp_fixel_count
+    joint = [s for s in syn.solves if s["lp"] == "fewest-joint"]
+    assert joint and joint[0]["start_fixels"] == syn.lp_fixel_count

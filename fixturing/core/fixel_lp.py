@@ -669,16 +669,56 @@ def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewe
     c, A_eq, A_ub, b_ub, lo, hi, integrality, base, nr, sbase, ns = _case_problem(
         prob, g, settings, fewest, big_m, ramp)
     interior = not fewest and _cone_lp_is_large(prob, backend)
+    if interior:
+        res = _solve_split(c, A_eq, g, A_ub, b_ub, base, nr, backend)
+        if res.ok or res.limited or res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED:
+            return res, base, nr, sbase, ns
     res = lp.solve(
         c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
         integrality=integrality, time_limit=settings.time_limit if fewest else None,
-        backend=backend, interior=interior, crossover=True,
+        backend=backend,
     )
-    if interior and not (res.ok or res.limited or res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED):
-        res = lp.solve(c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi, backend=backend)
-    elif interior:
-        res.size["method"] = "interior point, crossover"
     return res, base, nr, sbase, ns
+
+
+def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend) -> lp.LPResult:
+    """The fixel LP of one case with the tie-break split, by interior point and crossover.
+
+    The tie-break variables ``u >= |ds|``, ``w >= |dt|`` of
+    :func:`_case_problem` (four rows and two columns per region) are
+    replaced by ``ds = p - m``, ``dt = p' - m'`` with ``p, m, p', m' >= 0``
+    costing the tie-break each: the same optimal value and the same optimal
+    forces and points (at an optimum ``p m = 0`` when the tie-break is
+    positive).  Without those rows the interior-point method's normal
+    equations are about half the size: on a 100-box toppling tower with
+    friction the solve took 19 s instead of 31 s, the same objective and
+    regions.  The answer is mapped back to the variables of
+    :func:`_case_problem` (``u = |ds|``, ``w = |dt|``); the solve record
+    says ``method: "interior point, crossover, split tie-break"``.
+    """
+    n_var = len(c)
+    n_cols = n_var - 2 * nr
+    n_h = A_ub.shape[0] - 4 * nr
+    d = np.arange(base + nr, base + 3 * nr)
+    Ae = A_eq.tocsc()[:, :n_cols]
+    Au = A_ub.tocsr()[:n_h].tocsc()[:, :n_cols]
+    tie = c[n_cols:n_cols + 2 * nr]  # u_k, w_k interleaved
+    c2 = np.r_[c[:n_cols], np.zeros(2 * nr)]
+    c2[d[:nr]] = c2[n_cols + np.arange(nr)] = tie[0::2]
+    c2[d[nr:]] = c2[n_cols + nr + np.arange(nr)] = tie[1::2]
+    res = lp.solve(c2, A_eq=sp.hstack([Ae, -Ae[:, d]], format="csc"), b_eq=-g,
+                   A_ub=sp.hstack([Au, -Au[:, d]], format="csc"), b_ub=b_ub[:n_h],
+                   backend=backend, interior=True, crossover=True)
+    if res.x is not None:
+        x = np.zeros(n_var)
+        x[:n_cols] = res.x[:n_cols]
+        x[d] -= res.x[n_cols:]
+        x[n_cols:] = np.abs(np.column_stack((x[d[:nr]], x[d[nr:]]))).ravel()
+        res.x = x
+    res.size.update({"variables": n_var, "rows": int(A_eq.shape[0] + A_ub.shape[0]),
+                     "split_variables": len(c2), "split_rows": int(A_eq.shape[0] + n_h),
+                     "method": "interior point, crossover, split tie-break"})
+    return res
 
 
 def _cone_lp_is_large(prob: _Problem, backend) -> bool:

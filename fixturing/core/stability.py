@@ -376,8 +376,22 @@ def fall_down_motion(wm: WrenchModel, tol: Tolerances, solves: list, backend=Non
         row = sp.vstack([row, srows], format="csr")
         extra_b = np.concatenate([extra_b, sb])
     c2, A2, b2, lo, hi = _motion_lp(wm, 0.0, 0.0 if qp else 1.0, (row, extra_b))
-    res2 = lp.solve(c2, A_ub=A2, b_ub=b2, lb=lo, ub=hi, backend=backend,
-                    hessian_diag=np.ones(2 * nq) if qp else None)
+    res2 = None
+    if wm.frictional and wm.n_columns > QP_MAX_POINTS and lp.resolve_backend(backend) == "highspy":
+        # The least-L1 LP on the cone edges' rows is as degenerate as the
+        # first pass: HiGHS' interior-point method (any optimum is a least-L1
+        # motion; 13-16 s against 23 s by the simplex on a 300-box toppling
+        # tower, the same moving parts and rate); the simplex when it does
+        # not end optimal.
+        res2 = lp.solve(c2, A_ub=A2, b_ub=b2, lb=lo, ub=hi, backend=backend, interior=True)
+        if res2.ok and res2.status == lp.OPTIMAL:
+            res2.size["method"] = "interior point"
+        else:
+            solves.append({**_stat("velocity-clean-ipm", res2), "quadratic": False})
+            res2 = None
+    if res2 is None:
+        res2 = lp.solve(c2, A_ub=A2, b_ub=b2, lb=lo, ub=hi, backend=backend,
+                        hessian_diag=np.ones(2 * nq) if qp else None)
     solves.append({**_stat("velocity-clean", res2), "quadratic": qp})
     # A clean motion that stopped early (time limit) may be any point of the
     # feasible set: only an optimal one replaces the first pass's motion.

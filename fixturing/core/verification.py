@@ -99,8 +99,15 @@ def verify(
         msgs.append(f"equilibrium residual {residual:.2e} is too large")
     if cases and not checked:
         # The stability check's wrench matrix (with friction: every cone of
-        # the parts and fixels).
-        held, total, _ = _cases_held(st.wrench, cases, tol, backend, case_msgs, gravity=False)
+        # the parts and fixels).  Its equilibrium holds the case that is
+        # gravity itself on that matrix: no second LP for it.
+        rest = cases
+        if st.forces is not None and residual <= tol.lp_feasibility:
+            rest = [case for case in cases if not np.array_equal(case[1], st.wrench.g)]
+        held = len(cases) - len(rest)
+        if rest:
+            held += _cases_held(st.wrench, rest, tol, backend, case_msgs, gravity=False)[0]
+        total = len(cases)
     msgs.extend(case_msgs)
     on_face = True
     in_region = True

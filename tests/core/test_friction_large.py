@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from fixturing.core import stability
 from fixturing.core.friction import FrictionSettings
@@ -160,7 +161,7 @@ def test_fixel_lp_on_many_cone_columns_gives_a_verified_fixture_whose_forces_bal
     from fixturing.core import lp
 
     # The interior-point path needs highspy; SciPy's backend keeps the simplex.
-    ipm = "interior point, crossover" if lp.resolve_backend(None) == "highspy" else None
+    ipm = "interior point, crossover, split tie-break" if lp.resolve_backend(None) == "highspy" else None
     assert [s.get("method") for s in syn.solves if s["lp"] == "gravity"] == [ipm]
     assert syn.fixels and all(f.force > 0 for f in syn.fixels)
     for f in syn.fixels:
@@ -217,3 +218,109 @@ def test_centred_forces_load_every_cone_edge_and_lock_the_box(monkeypatch):
     # Vertical balance: the edges' forces carry the box's weight.
     from fixturing.core.frictional import point_forces
     assert point_forces(wm, x).sum(axis=0)[2] == pytest.approx(parts[1].mass * G, rel=1e-6)
+
+
+def test_split_tie_break_lp_has_the_optimum_of_the_fixel_lp(monkeypatch):
+    """The fixel LP of a toppling 6-box tower with mu = 0.5, solved with the tie-break
+    split (``ds = p - m``, no ``|ds| <= u`` rows) by interior point and crossover: its
+    answer, mapped back, satisfies every row and bound of the LP as built (equilibrium
+    of every box, each fixel inside its region, ``u = |ds|``), and its objective equals
+    the simplex optimum of that LP to 1e-7."""
+    from fixturing.core import fixel_lp, lp
+    from fixturing.core.contacts import find_contacts
+    from fixturing.core.regions import RegionSettings, build_candidates
+    from fixturing.core.synthesis import SynthesisSettings
+
+    if lp.resolve_backend(None) != "highspy":
+        pytest.skip("the interior-point path needs highspy")
+    parts = tower(6, 12.0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    settings = SynthesisSettings(mode="gravity")
+    problem = fixel_lp.fixel_problem(asm, contacts, cand, tol, settings, None)
+    prob = fixel_lp._Problem(asm, contacts, cand, [])
+    c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns = fixel_lp._case_problem(
+        prob, problem.gravity, settings, False)
+    g = problem.gravity
+    direct = lp.solve(c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi)
+    split = fixel_lp._solve_split(c, A_eq, g, A_ub, b_ub, base, nr, None)
+    assert direct.ok and split.ok
+    assert split.size["split_rows"] == A_eq.shape[0] + A_ub.shape[0] - 4 * nr
+    x = split.x
+    assert len(x) == len(c)
+    scale = max(float(np.abs(g).max()), 1.0)
+    assert np.abs(A_eq @ x + g).max() <= 1e-7 * scale
+    assert np.all(A_ub @ x <= 1e-7 * scale)
+    assert np.all(x >= lo - 1e-9) and np.all(x <= hi)
+    assert c @ x == pytest.approx(c @ direct.x, rel=1e-7)
+    assert x[base:base + nr].sum() > 0
+
+
+def test_clean_fall_down_motion_on_many_cone_columns_is_the_least_l1_motion(monkeypatch):
+    """The toppling 6-box tower with mu = 0.5 on the large-model path: the cleaned
+    fall-down motion (interior point and crossover with highspy) is admissible
+    (every cone edge stays or opens, ``W^T q >= 0``), lowers the weight at no less than
+    ``motion_keep_lp`` of the best rate, and its L1 norm is the simplex optimum of the
+    same least-L1 LP."""
+    from fixturing.core import lp
+    from fixturing.core.stability import _motion_lp, fall_down_motion
+
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 0)
+    parts = tower(6, 12.0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances()
+    contacts = run_analysis(Assembly(parts), require_fixed=True).contacts
+    wm = build_friction_wrench(asm, contacts)
+    solves: list = []
+    motion, rate = fall_down_motion(wm, tol, solves)
+    assert motion
+    clean = [s for s in solves if s["lp"] == "velocity-clean"]
+    assert len(clean) == 1 and clean[0]["status"] == lp.OPTIMAL
+    if lp.resolve_backend(None) == "highspy":
+        assert clean[0]["method"] == "interior point"
+    # Rebuild q (scaled rows) from the motion and check it against the LP's rows.
+    q = np.zeros(len(wm.g))
+    for m in motion:
+        r0 = wm.row_of_part[m.part]
+        q[r0:r0 + 3], q[r0 + 3:r0 + 6] = m.v, m.w * wm.length_scale
+    q /= wm.row_scale
+    q *= rate / float(-wm.g @ q)  # the motion's own scale: rate = -g.q
+    assert np.all(wm.W.T @ q >= -1e-7 * np.abs(q).max())
+    # Least L1 among motions keeping motion_keep_lp of the best rate (the first pass's).
+    nq = len(wm.g)
+    best = -float(lp.solve(*_motion_lp(wm, 1.0, 0.0)[:1], A_ub=_motion_lp(wm, 1.0, 0.0)[1],
+                           b_ub=np.zeros(wm.W.shape[1]), lb=np.zeros(2 * nq),
+                           ub=np.ones(2 * nq)).objective)
+    assert -rate >= tol.motion_keep_lp * best * (1 - 1e-6) and best > 0
+    row = sp.csr_matrix(np.concatenate([-wm.g, wm.g])[None, :])
+    c2, A2, b2, lo, hi = _motion_lp(wm, 0.0, 1.0, (row, np.array([-tol.motion_keep_lp * best])))
+    ref = lp.solve(c2, A_ub=A2, b_ub=b2, lb=lo, ub=hi)
+    assert ref.ok and np.abs(q).sum() <= ref.objective * (1 + 1e-6) + 1e-9
+
+
+def test_verification_with_friction_counts_gravity_held_only_with_an_equilibrium():
+    """Verification with friction takes the gravity case as held from the stability
+    check's own equilibrium (no second LP): the toppling 6-box tower with mu = 0.5 holds
+    1 of 1 cases with its gravity fixture, whose forces balance the weight, and 0 of 1
+    without fixels (no equilibrium: the case is solved and fails)."""
+    from fixturing.core.contacts import find_contacts
+    from fixturing.core.regions import RegionSettings, build_candidates
+    from fixturing.core.synthesis import SynthesisSettings, synthesize
+    from fixturing.core.verification import verify
+
+    parts = tower(6, 12.0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert syn.ok, syn.message
+    g = build_friction_wrench(asm, contacts).g
+    ver = verify(asm, contacts, syn.fixels, cand, tol, [("gravity", g)])
+    assert ver.ok and (ver.cases_held, ver.cases_total) == (1, 1)
+    assert ver.residual <= tol.lp_feasibility
+    bare = verify(asm, contacts, [], cand, tol, [("gravity", g)])
+    assert not bare.ok and (bare.cases_held, bare.cases_total) == (0, 1)
+    assert "load case gravity is not held" in bare.messages

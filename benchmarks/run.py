@@ -763,10 +763,21 @@ def bench_friction_synthesis(n: int) -> list[dict]:
         syn, t_verify = run_synthesis(asm, res, between, cand, SynthesisSettings(mode="gravity"))
         row = synthesis_row("tower-topple", n, "gravity", asm, res, cand, t_an, t_cand, syn, t_verify)
         row.update({"mu": mu, "scene": "tower-topple (friction synthesis)"})
-        row.pop("solves", None)
+        # Where the time goes: the fixel LP, the gravity-forces LP, the analysis' LPs.
+        lp_s = {}
+        for s in row.pop("solves", []):
+            lp_s[s["lp"]] = lp_s.get(s["lp"], 0.0) + s["seconds"]
+        row["fixel_lp_seconds"] = lp_s.get("gravity")
+        row["gravity_forces_seconds"] = lp_s.get("gravity-forces")
+        row["analysis_lps"] = {}
+        for s in res.stability.solves:
+            row["analysis_lps"][s["lp"]] = row["analysis_lps"].get(s["lp"], 0.0) + s["seconds"]
         results.append(row)
-        emit(f"  friction synthesis toppling tower N={n} mu={mu}: analysis {t_an:.3f} s, synthesis "
-             f"{row['synthesis_seconds']:.3f} s, {row['fixels']} fixels, verified {row['verified']}")
+        emit(f"  friction synthesis toppling tower N={n} mu={mu}: analysis {t_an:.3f} s, candidates "
+             f"{t_cand:.3f} s, synthesis {row['synthesis_seconds']:.3f} s (fixel LP "
+             f"{fmt(row['fixel_lp_seconds'])} s, gravity forces {fmt(row['gravity_forces_seconds'])} s, "
+             f"verify {t_verify:.3f} s), {row['fixels']} fixels, verified {row['verified']}")
+        emit("    analysis LPs: " + ", ".join(f"{k} {v:.2f} s" for k, v in row["analysis_lps"].items()))
     done = {r["mu"]: r for r in results if "synthesis_seconds" in r}
     if 0.0 in done and FRICTION_MU in done:
         ratio = done[FRICTION_MU]["synthesis_seconds"] / max(done[0.0]["synthesis_seconds"], 1e-12)
@@ -793,15 +804,16 @@ def print_friction(results: list[dict]) -> None:
                    ["scene", "N", "contacts", "cols mu=0", "cols mu>0", "total s mu=0", "total s mu>0",
                     "ratio", "LPs s mu=0", "LPs s mu>0", "verdict mu=0", "verdict mu>0"], rows))
         emit()
-    rows = [[r["mu"], r["n"], r["regions"], r["analysis_seconds"], r["synthesis_seconds"],
-             r["verify_seconds"], r.get("synthesis_ratio"), r["fixels"], r["verified"]]
+    rows = [[r["mu"], r["n"], r["regions"], r["analysis_seconds"], r["candidates_seconds"],
+             r["synthesis_seconds"], r.get("fixel_lp_seconds"), r["verify_seconds"],
+             r.get("synthesis_ratio"), r["fixels"], r["verified"]]
             for r in results if "mu" in r and "error" not in r]
-    rows += [[r["mu"], r["n"], None, r["analysis_seconds"], None, None, None, None, "analysis failed"]
-             for r in results if "error" in r]
+    rows += [[r["mu"], r["n"], None, r["analysis_seconds"], None, None, None, None, None, None,
+              "analysis failed"] for r in results if "error" in r]
     if rows:
         emit(table("Gravity-mode synthesis on the toppling tower (core)",
-                   ["mu", "N", "regions", "analysis s", "synthesis s", "verify s", "ratio", "fixels",
-                    "verified"], rows))
+                   ["mu", "N", "regions", "analysis s", "candidates s", "synthesis s", "fixel LP s",
+                    "verify s", "ratio", "fixels", "verified"], rows))
         emit()
 
 

@@ -168,11 +168,18 @@ def _fewest_else_lp(problem: FixelProblem, settings: SynthesisSettings, t_start:
         mip_solves = list(answer.solves)
 
     def lp_fixture() -> tuple[SynthesisResult, list[dict]]:
-        """The LP's fixture and the solves to report with it."""
+        """The LP's fixture and the solves to report with it.
+
+        In gravity mode without friction, when the LP's fixels leave a
+        zero-work motion, with locators against it, as without ``fewest``.
+        """
         if plain is not None:
-            return plain, mip_solves + plain.solves
-        done = _finish(problem, lp_settings, seq.fixels, seq.solves + answer.solves, t_start)
-        return done, done.solves
+            done, before = plain, mip_solves
+        else:
+            done, before = _finish(problem, lp_settings, seq.fixels, seq.solves + answer.solves, t_start), []
+        if not done.ok and settings.mode == "gravity" and problem.assembly.frictionless:
+            done = _block_zero_work(problem, lp_settings, done, t_start)
+        return done, before + done.solves
 
     if answer.fixels is None:
         fallback, solves = lp_fixture()

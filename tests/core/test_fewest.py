@@ -343,3 +343,20 @@ def test_robust_fewest_on_a_200_sided_disc_is_verified_and_never_above_the_lp_co
     assert 0 < len(syn.fixels) <= syn.lp_fixel_count
     joint = [s for s in syn.solves if s["lp"] == "fewest-joint"]
     assert joint and joint[0]["start_fixels"] == syn.lp_fixel_count
+
+
+def test_gravity_fewest_on_a_rocking_disc_gives_the_lp_fixture_with_its_locators():
+    # The disc on its rim is neutral: gravity needs no fixel, and the 200-gon
+    # rocks without work.  Without --fewest the LP's empty fixture gets locators
+    # against that motion; --fewest answered "failed verification" with no fixel.
+    asm = _disc(200)
+    res = run_analysis(asm)
+    assert res.verdict == "neutral"
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    syn = synthesize(asm, between, cand, res.tolerances,
+                     SynthesisSettings(mode="gravity", fewest=True, time_limit=5.0))
+    assert syn.ok and syn.verification.ok, syn.message
+    assert syn.fixels and "zero-work motion" in syn.message
+    # The gravity case's forces still balance the weight: the locators carry (almost) nothing.
+    assert sum(f.force for f in syn.fixels) < 1e-6 * asm.parts[0].mass * G

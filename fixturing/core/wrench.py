@@ -148,28 +148,11 @@ def build_wrench(assembly: Assembly, contacts: list[Contact]) -> WrenchModel:
     L, F = scales(assembly)
     movable = assembly.movable
     row_of = {p: 6 * k for k, p in enumerate(movable)}
-    rows, cols, vals = [], [], []
-    point_contact = []
-    col = 0
-    for ci, ct in enumerate(contacts):
-        k = len(ct.points)
-        for part, sign in ((ct.a, 1.0), (ct.b, -1.0)):
-            if part < 0 or part not in row_of:
-                continue
-            block = sign * point_columns(ct.points, ct.normal, assembly.parts[part].com, L)
-            r0 = row_of[part]
-            rr, cc = np.meshgrid(np.arange(6) + r0, np.arange(k) + col, indexing="ij")
-            rows.append(rr.ravel()); cols.append(cc.ravel()); vals.append(block.ravel())
-        point_contact.extend([ci] * k)
-        col += k
+    rows, cols, vals, point_contact, col = _contact_entries(assembly, contacts, row_of, L)
     n_rows = 6 * len(movable)
     row_scale = part_row_scales(assembly, row_of, L, F)
-    if rows:
-        rr = np.concatenate(rows)
-        W = sp.csc_matrix(
-            (np.concatenate(vals) * row_scale[rr], (rr, np.concatenate(cols))),
-            shape=(n_rows, col),
-        )
+    if len(rows):
+        W = sp.csc_matrix((vals * row_scale[rows], (rows, cols)), shape=(n_rows, col))
     else:
         W = sp.csc_matrix((n_rows, col))
     W.eliminate_zeros()
@@ -179,12 +162,51 @@ def build_wrench(assembly: Assembly, contacts: list[Contact]) -> WrenchModel:
     g *= row_scale
     return WrenchModel(
         W=W, g=g, row_of_part=row_of, movable=list(movable),
-        point_contact=np.array(point_contact, dtype=int),
+        point_contact=point_contact,
         length_scale=L, force_scale=F,
         spin_axes={p: ax for p in movable
                    if (ax := symmetry_axes(assembly.parts[p])) is not None},
         row_scale=row_scale,
     )
+
+
+def _contact_entries(assembly: Assembly, contacts: list[Contact], row_of: dict, L: float):
+    """Unscaled entries of the frictionless wrench matrix, all contact points at once.
+
+    Returns ``(rows, cols, vals, point_contact, n_columns)``: for every point
+    (one column each, in contact order) its part ``a``'s column
+    ``+[n ; (r - x_a) x n / L]`` and its part ``b``'s ``-[n ; (r - x_b) x n / L]``
+    on those parts' rows (fixed parts and fixels, ``b == -1``, have none):
+    the numbers of :func:`point_columns`, contact by contact.
+    """
+    counts = np.array([len(ct.points) for ct in contacts], dtype=int)
+    n_pts = int(counts.sum())
+    point_contact = np.repeat(np.arange(len(contacts)), counts)
+    empty = np.zeros(0, dtype=int)
+    if not n_pts:
+        return empty, empty, np.zeros(0), point_contact, 0
+    pts = np.concatenate([np.asarray(ct.points, dtype=float).reshape(-1, 3) for ct in contacts])
+    nrm = np.repeat(np.array([ct.normal for ct in contacts], dtype=float).reshape(-1, 3), counts, axis=0)
+    r0_of = np.full(len(assembly.parts) + 1, -1, dtype=int)  # last entry: part -1
+    for p, r0 in row_of.items():
+        r0_of[p] = r0
+    coms = np.vstack([np.array([p.com for p in assembly.parts], dtype=float).reshape(-1, 3), np.zeros((1, 3))])
+    col = np.arange(n_pts)
+    rows, cols, vals = [], [], []
+    for side, sign in (("a", 1.0), ("b", -1.0)):
+        part = np.repeat(np.array([getattr(ct, side) for ct in contacts], dtype=int), counts)
+        r0 = r0_of[part]
+        on = r0 >= 0
+        if not on.any():
+            continue
+        torque = np.cross(pts[on] - coms[part[on]], nrm[on]) / L
+        block = sign * np.hstack([nrm[on], torque])  # (k, 6): point_columns' (6, k), transposed
+        rows.append((r0[on][:, None] + np.arange(6)[None, :]).ravel())
+        cols.append(np.repeat(col[on], 6))
+        vals.append(block.ravel())
+    if not rows:
+        return empty, empty, np.zeros(0), point_contact, n_pts
+    return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), point_contact, n_pts
 
 
 def _rows_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

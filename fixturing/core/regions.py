@@ -563,12 +563,16 @@ def build_candidates(
             continue
         items.extend((i, True, f) for f in part.planar_faces)
         items.extend((i, False, f) for f in part.curved_faces)
-    counts = [len(f.points) for i, planar, f in items
-              if not planar and (i, f.name) not in forbid_faces]
+    # Samples that may become fixel points: on faces not forbidden, with an
+    # allowed approach (the ray and contact tests come later, face by face).
+    counts = [len(f.points) if not settings.approach
+              else sum(_approach_ok(n, settings.approach) for n in f.normals)
+              for i, planar, f in items if not planar and (i, f.name) not in forbid_faces]
     cap = sample_cap(counts, settings.max_samples)
     if cap is not None:
-        cs.thinned = (f"candidate regions: the curved faces have {sum(counts)} sample points, more "
-                      f"than {settings.max_samples}; at most {cap} of each face's (its extremes, "
+        where = " facing an allowed approach" if settings.approach else ""
+        cs.thinned = (f"candidate regions: the curved faces have {sum(counts)} sample points{where}, "
+                      f"more than {settings.max_samples}; at most {cap} of each face's (its extremes, "
                       "then spread over it) were offered as fixel points")
     end = budget.stage_end(budget.CANDIDATE_SHARE)
     done: list[tuple[list, list, dict] | None] = [None] * len(items)

@@ -96,3 +96,16 @@ def test_a_thinned_model_still_gets_a_verified_fixture_on_its_curved_faces_that_
         synthesis=SynthesisSettings(mode="gravity"), regions=RegionSettings(forbid=forbid)))
     assert full.synthesis.ok and not full.candidates.thinned
     assert not any("sample points" in w for w in full.analysis.warnings)
+
+
+def test_samples_the_approach_rules_out_do_not_count_against_the_budget():
+    parts = [_rod(f"Rod{k}", y=20.0 * k) for k in range(4)]
+    below = [s for s in _candidates(parts, RegionSettings(approach=["below"], max_samples=0))[1].samples]
+    assert 0 < len(below) < 4 * 432 / 2  # only the lower part of each rod faces down
+    # A budget above what "below" allows thins nothing, though the rods have 1728 samples.
+    _, cand = _candidates(parts, RegionSettings(approach=["below"], max_samples=len(below)))
+    assert not cand.thinned and len(cand.samples) == len(below)
+    _, cand = _candidates(parts, RegionSettings(approach=["below"], max_samples=len(below) - 4))
+    assert f"{len(below)} sample points" in cand.thinned
+    assert len(cand.samples) <= len(below) - 4
+    assert all(-s.normal[2] <= -0.5 for s in cand.samples)  # each still faces down

@@ -188,6 +188,11 @@ def _fewest_else_lp(problem: FixelProblem, settings: SynthesisSettings, t_start:
         return _as_fewest(fallback, note, solves, fallback.rejected, t_start)
     result = _finish(problem, settings, answer.fixels, mip_solves, t_start,
                      lp_fixel_count=lp_count, mip_gap=answer.mip_gap)
+    if result.ok and any(s.get("answer") == "start" for s in answer.solves):
+        # The joint MIP found no smaller set than the LP's own fixels.
+        return replace(result, message=result.message + (
+            f" (fewest: the mixed-integer program found no set of fewer than the LP's {lp_count} "
+            f"fixels in its time; gap {answer.mip_gap:.2f})"))
     if result.ok:
         return result
     if answer.alternative is not None:

@@ -343,6 +343,9 @@ def test_robust_fewest_on_a_200_sided_disc_is_verified_and_never_above_the_lp_co
     assert 0 < len(syn.fixels) <= syn.lp_fixel_count
     joint = [s for s in syn.solves if s["lp"] == "fewest-joint"]
     assert joint and joint[0]["start_fixels"] == syn.lp_fixel_count
+    if joint[0].get("answer") == "start":
+        assert len(syn.fixels) == syn.lp_fixel_count
+        assert f"no set of fewer than the LP's {syn.lp_fixel_count} fixels" in syn.message
 
 
 def test_gravity_fewest_on_a_rocking_disc_gives_the_lp_fixture_with_its_locators():

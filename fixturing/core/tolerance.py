@@ -72,8 +72,8 @@ class Tolerances:
         A disturbance load case with no component above this (scaled) is
         dropped (a body of revolution needs no hold about its axis).
     region_slack : float
-        Verification accepts a fixel this fraction of its part's size (at
-        least 1 mm) outside its region's boundary.
+        Verification accepts a fixel this fraction of its part's size (a
+        part smaller than 1 mm counts as 1 mm) outside its region's boundary.
     support_edge : float
         A centre of mass whose distance to its support polygon's edge is at
         most this fraction of the support points' spread (at least 1 mm) is

@@ -442,8 +442,12 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
         raise InputError(f"mode must be a mode name (gravity, robust, ...), got {mode!r}")
     disturbance = validate.number("disturbance", prefs["disturbance"] if disturbance is None
                                   else disturbance, minimum=0.0)
+    given = time_limit is not None
     time_limit = validate.number("time_limit", prefs["time_limit"] if time_limit is None
                                  else time_limit, unit="s", positive=True)
+    # Without --time-limit each solve's limit is derived from its size (as for
+    # analyze); the preference's default is the MIP's and --fewest's run limit.
+    per_solve = time_limit if given or fewest else None
     grid_spacing = validate.number("grid_spacing", 0.0 if grid_spacing is None else grid_spacing,
                                    unit="mm", minimum=0.0)
     if mode == "loads" and not loads and not _may_hold_loads(source):
@@ -466,7 +470,7 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
 
     # --fewest: the time limit is the whole run's (reading, analysis,
     # candidates, LPs, MIP and verification), not each solve's alone.
-    with _limits(time_limit), run_deadline(time_limit if fewest else None):
+    with _limits(per_solve), run_deadline(time_limit if fewest else None):
         loaded = _load(source, fixed, density, gravity, tolerance, popts, progress, fr)
         doc_loads = document_loads(source, loaded.assembly, loaded.doc)
         if doc_loads:

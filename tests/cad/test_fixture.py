@@ -213,3 +213,30 @@ def test_saving_a_copy_keeps_the_users_file_name(doc, tmp_path):
     assert copy.exists()
     assert hashlib.sha256(own.read_bytes()).hexdigest() == digest
     assert doc.FileName == str(own)
+
+
+def test_without_a_time_limit_each_fixel_lp_gets_its_size_derived_limit(doc, monkeypatch):
+    # README: --time-limit S is per solve, "default: derived from each problem's size".
+    # The preference's 30 s is the MIP's (and --fewest's whole run's) only. Before, every
+    # fixture LP got 30 s: NIST CTC-02's robust case MY- (16 426 columns, 30.7 s on a
+    # loaded machine, derived limit 79 s) stopped there and the run said "no fixture".
+    from fixturing.core import budget
+
+    incline_with_block(doc)
+    seen = []
+    real = budget.solve_seconds
+
+    def spy(n_vars, nnz, *, quadratic=False, requested=None):
+        limit = real(n_vars, nnz, quadratic=quadratic, requested=requested)
+        seen.append((budget.current().solve, quadratic or requested is not None, limit,
+                     budget.derived_seconds(n_vars, nnz)))
+        return limit
+
+    monkeypatch.setattr(budget, "solve_seconds", spy)
+    assert fx.fixture_path(doc, mode="robust").synthesis.ok
+    plain = [(limit, derived) for given, other, limit, derived in seen if not other]
+    assert seen and all(given is None for given, *_ in seen)
+    assert plain and all(limit == derived for limit, derived in plain)
+    seen.clear()
+    assert fx.fixture_path(doc, mode="robust", time_limit=7.0).synthesis.ok
+    assert seen and all(given == 7.0 and limit <= 7.0 for given, _, limit, _ in seen)

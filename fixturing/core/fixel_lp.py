@@ -994,13 +994,25 @@ def _joint_points(candidates: CandidateSet, kept: list[Fixel], tol: Tolerances) 
     return _merge_new(pts, [], tol)
 
 
+def _fewer(z: np.ndarray, objective: float, n_start: int, start_objective: float) -> bool:
+    """Whether the MIP's binaries ``z`` pick fewer fixels than the start's ``n_start``.
+
+    Counts decide; at equal counts the smaller objective (less total force)
+    does.  Comparing objectives alone would let a set with one more fixel
+    win by carrying 1e4 N less in all.
+    """
+    count = int(np.count_nonzero(z > 0.5))
+    return count < n_start or (count == n_start and objective < start_objective - 1e-9)
+
+
 def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: SynthesisSettings, backend,
                big_m: float = 0.0, n_start: int = 0):
     """Fewest fixels holding every load case; binaries shared by all cases.
 
     The first ``n_start`` points (the LP sequence's fixels) start the MIP
-    (:func:`_joint_start`), and its answer is never a larger set than
-    theirs: at its time limit HiGHS' best may have more fixels than the LP
+    (:func:`_joint_start`), and when they give a start (every case held on
+    them alone, each point's force under ``M``), the answer is never a
+    larger set than theirs: at its time limit HiGHS' best may have more fixels than the LP
     (26 against 16 on a 200-sided disc in 20 s), and then the start is
     the answer, with the gap of its own count.
     """
@@ -1041,7 +1053,8 @@ def _joint_mip(assembly, contacts, points: list[Fixel], cases, settings: Synthes
                    start=start)
     stat = _stat("fewest-joint", res)
     stat["start_fixels"] = n_start if start is not None else None
-    if start is not None and not (res.ok and res.x is not None and c @ res.x < c @ start - 1e-9):
+    if start is not None and not (res.ok and res.x is not None
+                                  and _fewer(res.x[n_case * per:], c @ res.x, n_start, c @ start)):
         # HiGHS found nothing better than the start (or nothing at all).
         obj = float(c @ start)
         lower = 0.0

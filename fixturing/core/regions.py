@@ -34,9 +34,11 @@ APPROACH_WORDS = {
 }
 
 
-#: Curved-face sample points a model offers the fixel LP at most (before the
-#: approach and ray tests); beyond, each face keeps a bounded number of its
-#: samples, spread over it (:func:`sample_cap`, :func:`sample_order`).
+#: Curved-face sample points a model offers the fixel LP without thinning
+#: (counting those on allowed faces that face an allowed approach, before the
+#: ray tests); beyond, each face keeps a bounded number of its samples, spread
+#: over it (:func:`sample_cap`, :func:`sample_order`), and never fewer than
+#: ``MIN_FACE_SAMPLES``, so a model of many curved faces may keep more.
 MAX_CURVED_SAMPLES = 6000
 
 #: A thinned curved face keeps at least this many samples: its extremes

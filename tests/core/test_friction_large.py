@@ -260,7 +260,7 @@ def test_split_tie_break_lp_has_the_optimum_of_the_fixel_lp(monkeypatch):
 
 def test_clean_fall_down_motion_on_many_cone_columns_is_the_least_l1_motion(monkeypatch):
     """The toppling 6-box tower with mu = 0.5 on the large-model path: the cleaned
-    fall-down motion (interior point and crossover with highspy) is admissible
+    fall-down motion (HiGHS' interior-point method, without crossover) is admissible
     (every cone edge stays or opens, ``W^T q >= 0``), lowers the weight at no less than
     ``motion_keep_lp`` of the best rate, and its L1 norm is the simplex optimum of the
     same least-L1 LP."""

@@ -312,7 +312,8 @@ def _largest_triangle(ring: np.ndarray) -> np.ndarray:
     for i in range(n):
         for j in range(i + 1, n):
             for m in range(j + 1, n):
-                a = abs(float(np.cross(ring[j] - ring[i], ring[m] - ring[i])))
+                u, v = ring[j] - ring[i], ring[m] - ring[i]
+                a = abs(float(u[0] * v[1] - u[1] * v[0]))  # twice the triangle's area
                 if a > best:
                     best, tri = a, ring[[i, j, m]]
     return tri

@@ -34,6 +34,14 @@ def _problem(asm, settings):
     return res, between, cand, problem
 
 
+def _synthesised(asm, settings):
+    """Analysis, candidate regions and synthesis of ``asm`` (its part-part contacts only)."""
+    res = run_analysis(asm)
+    between = [c for c in res.contacts if c.b >= 0]
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
+    return res, cand, synthesize(asm, between, cand, res.tolerances, settings)
+
+
 def _model(problem, settings):
     (_, g), = problem.cases
     prob = fixel_lp._Problem(problem.assembly, problem.contacts, problem.candidates, [], 0.0)
@@ -119,11 +127,7 @@ def test_carried_load_adds_the_parts_resting_above():
 
 def test_fewest_result_is_verified_and_never_above_the_lp_count():
     asm = _tower(16)
-    res = run_analysis(asm)
-    between = [c for c in res.contacts if c.b >= 0]
-    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
-    syn = synthesize(asm, between, cand, res.tolerances,
-                     SynthesisSettings(mode="gravity", fewest=True, time_limit=10.0))
+    res, cand, syn = _synthesised(asm, SynthesisSettings(mode="gravity", fewest=True, time_limit=10.0))
     assert syn.ok and syn.verification.ok, syn.message
     assert 0 < len(syn.fixels) < syn.lp_fixel_count
     assert 0.0 <= syn.mip_gap <= 1.0
@@ -286,10 +290,7 @@ def test_robust_fixels_on_a_200_sided_disc_lie_in_their_regions_and_verify():
     # 0.05 mm outside the 200-gon faces' regions, and verification rejected the
     # fixture (the LP's, and so the fewest-fixel fallback's).
     asm = _disc(200)
-    res = run_analysis(asm)
-    between = [c for c in res.contacts if c.b >= 0]
-    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
-    syn = synthesize(asm, between, cand, res.tolerances, SynthesisSettings(mode="robust"))
+    res, cand, syn = _synthesised(asm, SynthesisSettings(mode="robust"))
     assert syn.ok and syn.verification.ok, syn.message
     assert syn.verification.cases_held == syn.verification.cases_total
     big = [f for f in syn.fixels if cand.regions[f.region].area > 5000.0]
@@ -333,11 +334,7 @@ def test_robust_fewest_on_a_200_sided_disc_is_verified_and_never_above_the_lp_co
     # In 20 s (here 3) the joint MIP's best had more fixels than the LP (26 against
     # 16); it is now started from the LP's fixels and never answers with more.
     asm = _disc(200)
-    res = run_analysis(asm)
-    between = [c for c in res.contacts if c.b >= 0]
-    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
-    syn = synthesize(asm, between, cand, res.tolerances,
-                     SynthesisSettings(mode="robust", fewest=True, time_limit=3.0))
+    res, cand, syn = _synthesised(asm, SynthesisSettings(mode="robust", fewest=True, time_limit=3.0))
     assert syn.ok and syn.verification.ok, syn.message
     assert syn.verification.cases_held == syn.verification.cases_total == 13
     assert 0 < len(syn.fixels) <= syn.lp_fixel_count
@@ -353,12 +350,8 @@ def test_gravity_fewest_on_a_rocking_disc_gives_the_lp_fixture_with_its_locators
     # rocks without work.  Without --fewest the LP's empty fixture gets locators
     # against that motion; --fewest answered "failed verification" with no fixel.
     asm = _disc(200)
-    res = run_analysis(asm)
+    res, cand, syn = _synthesised(asm, SynthesisSettings(mode="gravity", fewest=True, time_limit=5.0))
     assert res.verdict == "neutral"
-    between = [c for c in res.contacts if c.b >= 0]
-    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
-    syn = synthesize(asm, between, cand, res.tolerances,
-                     SynthesisSettings(mode="gravity", fewest=True, time_limit=5.0))
     assert syn.ok and syn.verification.ok, syn.message
     assert syn.fixels and "zero-work motion" in syn.message
     # The gravity case's forces still balance the weight: the locators carry (almost) nothing.

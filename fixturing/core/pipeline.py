@@ -221,7 +221,7 @@ class FixtureResult:
         The assembly without a fixture.
     synthesis : SynthesisResult or None
         None when no fixture was asked for: gravity mode, an assembly that
-        already stands, and not ``fewest``.
+        already stands, and no margin (with or without ``fewest``).
     candidates : CandidateSet or None
         The regions offered to the synthesis.
     advice : list of str
@@ -419,7 +419,11 @@ def run_analysis(
 
 
 def fixture_needed(analysis: AnalysisResult, settings: SynthesisSettings) -> bool:
-    """True unless gravity mode was asked for, the assembly stands, not ``fewest``, no margin.
+    """True unless gravity mode was asked for, the assembly stands, and no margin.
+
+    ``fewest`` does not change the answer: the fewest fixels that hold an
+    assembly that already stands under gravity are none, so ``--fewest``
+    reports "no fixture needed" exactly when the run without it does.
 
     Parameters
     ----------
@@ -430,8 +434,7 @@ def fixture_needed(analysis: AnalysisResult, settings: SynthesisSettings) -> boo
     -------
     bool
     """
-    return (settings.mode != "gravity" or analysis.verdict == UNSTABLE or settings.fewest
-            or settings.margin > 0)
+    return settings.mode != "gravity" or analysis.verdict == UNSTABLE or settings.margin > 0
 
 
 def run_fixture(assembly: Assembly, options: FixtureOptions | None = None, *,

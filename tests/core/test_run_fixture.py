@@ -42,8 +42,10 @@ def test_options_object_is_the_same_as_the_keywords():
         run_analysis(Assembly([box_part("Box", (10, 10, 10), (0, 0, 0))]), options=AnalysisOptions())
 
 
-def test_gravity_fixture_of_a_standing_assembly_is_not_synthesised():
-    out = run_fixture(standing(), FixtureOptions(synthesis=SynthesisSettings(mode="gravity")))
+@pytest.mark.parametrize("fewest", [False, True])
+def test_gravity_fixture_of_a_standing_assembly_is_not_synthesised(fewest):
+    settings = SynthesisSettings(mode="gravity", fewest=fewest)
+    out = run_fixture(standing(), FixtureOptions(synthesis=settings))
     assert out.analysis.verdict == NEUTRAL
     assert out.synthesis is None and out.candidates is None
     assert "synthesis" not in out.analysis.timings
@@ -52,7 +54,10 @@ def test_gravity_fixture_of_a_standing_assembly_is_not_synthesised():
 def test_fixture_needed_by_mode_verdict_and_fewest():
     res = run_analysis(standing())
     assert not fixture_needed(res, SynthesisSettings(mode="gravity"))
-    assert fixture_needed(res, SynthesisSettings(mode="gravity", fewest=True))
+    # --fewest follows the same rule: the fewest fixels for a standing assembly are none.
+    assert not fixture_needed(res, SynthesisSettings(mode="gravity", fewest=True))
+    assert fixture_needed(res, SynthesisSettings(mode="gravity", fewest=True, margin=0.1))
+    assert fixture_needed(res, SynthesisSettings(mode="robust", fewest=True))
     assert fixture_needed(res, SynthesisSettings(mode="robust"))
     assert fixture_needed(run_analysis(sliding()), SynthesisSettings(mode="gravity"))
 

@@ -34,6 +34,14 @@ _AXES = "XYZ"
 #: Largest number of contact points whose forces are found by least squares.
 QP_MAX_POINTS = 2000
 
+#: Frictionless models with at least this many contact point columns solve
+#: the force LP by HiGHS' interior-point method first (no presolve, no
+#: crossover).  Its cost grows about linearly with a stack's height, the
+#: dual simplex's about quadratically (every basis update runs through the
+#: chain of parts below); below this size the simplex is as fast and its
+#: answer is kept as it always was.
+FORCE_IPM_MIN_POINTS = 20000
+
 #: Kind of a free motion that moves no material (a body of revolution
 #: turning about its own axis); reported, but it does not make a verdict
 #: neutral.
@@ -268,6 +276,11 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
     # any compressive equilibrium certifies the verdict.
     qp = lp.has_qp(backend) and n <= QP_MAX_POINTS
     res = None
+    if (not interior and not wm.frictional and n >= FORCE_IPM_MIN_POINTS
+            and lp.resolve_backend(backend) == "highspy"):
+        found = _interior_force_lp(wm, tol, solves, backend)
+        if found is not None:
+            return found
     if interior and not qp:
         res = lp.solve(np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend, interior=True)
         solves.append(_stat("force-ipm", res))
@@ -293,6 +306,33 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
     resid = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
     if resid > tol.force_residual_factor * tol.lp_feasibility:
         return None, resid
+    return c, resid
+
+
+def _interior_force_lp(wm: WrenchModel, tol: Tolerances, solves: list, backend=None):
+    """``(forces, residual)`` of the force LP by interior point, or None when it does not certify.
+
+    HiGHS' interior-point method without crossover and without presolve
+    (its reductions of a tall stack's rows leave a model on which the
+    method stops without progress).  Any compressive equilibrium certifies
+    stability (Farkas): the point is accepted when HiGHS ends optimal and
+    the clipped forces balance gravity to the residual the simplex's answer
+    must meet.  It lies inside the optimal face (most points carry load),
+    not at a vertex.  None (an infeasible model, a stop, a residual too
+    large) leaves the decision to the simplex; the solve record says which.
+    """
+    n = wm.n_columns
+    res = lp.solve(np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend, interior=True,
+                   presolve=False)
+    record = {**_stat("force-ipm", res), "method": "interior point, no crossover, no presolve"}
+    solves.append(record)
+    if not (res.ok and res.status == lp.OPTIMAL):
+        return None
+    c = np.maximum(res.x, 0.0)
+    resid = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
+    record["residual"] = resid
+    if resid > tol.force_residual_factor * tol.lp_feasibility:
+        return None
     return c, resid
 
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sp
 
-from . import lp
+from . import budget, lp
 from .fixels import Fixel, SynthesisSettings
 from .friction import cone_edges
 from .model import Assembly, Contact
@@ -706,9 +706,14 @@ def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend) -> lp.LPRe
     c2 = np.r_[c[:n_cols], np.zeros(2 * nr)]
     c2[d[:nr]] = c2[n_cols + np.arange(nr)] = tie[0::2]
     c2[d[nr:]] = c2[n_cols + nr + np.arange(nr)] = tie[1::2]
+    # The limit derived from the unsplit LP's size (the split one has fewer
+    # non-zeros, so its own derived limit would be shorter than the simplex
+    # path's); --time-limit and the run's deadline still apply.
+    own = None if budget.current().solve else budget.derived_seconds(
+        n_var, int(sp.csr_matrix(A_eq).nnz + sp.csr_matrix(A_ub).nnz))
     res = lp.solve(c2, A_eq=sp.hstack([Ae, -Ae[:, d]], format="csc"), b_eq=-g,
                    A_ub=sp.hstack([Au, -Au[:, d]], format="csc"), b_ub=b_ub[:n_h],
-                   backend=backend, interior=True, crossover=True)
+                   backend=backend, interior=True, crossover=True, time_limit=own)
     if res.x is not None:
         x = np.zeros(n_var)
         x[:n_cols] = res.x[:n_cols]

@@ -48,6 +48,13 @@ from .wrench import WrenchModel, build_friction_wrench, build_wrench
 #: sliding.
 MU_SEARCH_MAX = 10.0
 
+#: Cone columns above which an unstable model is first searched for a
+#: fall-down motion in which no contact slides (:func:`no_slip_motion`):
+#: one LP on three rows per point instead of ``k``, and when it finds one
+#: the bisection of :func:`min_mu_to_hold` is not needed (such a motion is
+#: admissible for every coefficient).  The value of ``QP_MAX_POINTS``.
+NO_SLIP_MIN_COLUMNS = 2000
+
 _AXES = "XYZ"
 
 
@@ -105,6 +112,10 @@ class FrictionOutcome:
         assembly (to ``Tolerances.mu_accuracy``); 0 when it holds without friction;
         ``None`` when no coefficient up to :data:`MU_SEARCH_MAX` does (it
         tips or lifts off) or when it was not computed.
+    fails_at_any_mu : bool
+        A fall-down motion in which no contact slides was found
+        (:func:`no_slip_motion`): no coefficient, however large, holds the
+        assembly, and ``min_mu_to_hold`` is None without a search.
     min_mu_undecided : bool
         A solve of the search for it did not decide (a warning says so):
         ``min_mu_to_hold`` is then None and unknown, not "none holds".
@@ -121,6 +132,7 @@ class FrictionOutcome:
     utilisation: np.ndarray | None = None
     min_mu_to_hold: float | None = None
     min_mu_undecided: bool = False
+    fails_at_any_mu: bool = False
     held_by_friction: dict = field(default_factory=dict)
     states: list[ContactState] = field(default_factory=list)
 
@@ -219,16 +231,36 @@ def analyze_with_friction(
             residual = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
             if residual > tol.force_residual_factor * tol.lp_feasibility:
                 c = None
-    if c is None:
+    motion = None
+    no_slip = wm.n_columns > NO_SLIP_MIN_COLUMNS
+    if c is None and no_slip and min_mu:
+        # Large cone models without a frictionless equilibrium, in an
+        # analysis that reports the smallest coefficient: a fall-down motion
+        # without slip first.  It proves the assembly fails at any
+        # coefficient (a toppling stack), so neither the cone's force LP nor
+        # its velocity LPs nor the search for the smallest coefficient are
+        # needed; when there is none they run as before.  Checks that
+        # expect the assembly to stand (verification: min_mu False) solve
+        # the cone's force LP first.
+        motion = no_slip_motion(assembly, contacts, wm, tol, solves, backend)
+        no_slip = False
+        outcome.fails_at_any_mu = bool(motion)
+    if c is None and not motion:
         c, residual = equilibrium_forces(wm, tol, solves, backend,
                                          interior=wm.n_columns > QP_MAX_POINTS)
     fixels_plain = assembly.friction.fixel_mu == 0.0
     if c is None:
-        motion, _ = fall_down_motion(wm, tol, solves, backend)
+        if not motion and no_slip:
+            motion = no_slip_motion(assembly, contacts, wm, tol, solves, backend)
+            outcome.fails_at_any_mu = bool(motion)
+        if not motion:
+            motion, _ = fall_down_motion(wm, tol, solves, backend)
         if not motion:
             raise SolverError("force LP is infeasible but no fall-down motion was found")
         outcome.states = contact_states(assembly, contacts, motion, tol.slip_speed)
-        if min_mu:
+        if min_mu and outcome.fails_at_any_mu:
+            outcome.min_mu_to_hold = None
+        elif min_mu:
             outcome.min_mu_to_hold = _min_mu_or_none(
                 outcome, assembly, contacts, tol, solves, backend,
                 fails_without=holds_without is False and fixels_plain)
@@ -270,6 +302,90 @@ def analyze_with_friction(
     normal = np.bincount(wm.column_point, weights=c, minlength=wm.n_points) * wm.force_scale
     return StabilityResult(verdict=verdict, forces=normal, residual=residual, motion=[], free=free,
                            coupled_free=coupled, wrench=wm, solves=solves, friction=outcome)
+
+
+def no_slip_motion(assembly: Assembly, contacts: list[Contact], wm: WrenchModel, tol: Tolerances,
+                   solves: list, backend=None):
+    """A clean fall-down motion in which no contact slides, or ``[]``, or None.
+
+    A motion ``q`` whose normal velocities are ``>= 0`` at every point and
+    whose tangential velocities are 0 at every point that has friction (or
+    whose coefficient :func:`min_mu_to_hold` varies) gives ``W^T q >= 0``
+    for the cone of *any* coefficient: each cone edge is the normal plus a
+    tangent, and the tangent does no work.  When it also lowers the weight
+    (``g^T q > 0`` in the solver's sign), it is a valid fall-down motion of
+    ``wm`` and proves that no coefficient holds the assembly (the
+    "unlimited friction" LP, whose forces are a normal ``>= 0`` and a free
+    tangent at each point, has no equilibrium).
+
+    The velocity LP has a row per point plus two equalities per point with
+    friction, instead of a row per cone edge; the motion is cleaned by
+    least L1 like :func:`fixturing.core.stability.fall_down_motion`'s, on
+    the same rows.  Both solves use HiGHS' interior-point method (any
+    optimum will do); the solve records are ``no-slip`` and
+    ``no-slip-clean``.
+
+    Parameters
+    ----------
+    assembly : Assembly
+    contacts : list of Contact
+    wm : WrenchModel
+        The friction wrench model (:func:`build_friction_wrench`).
+    tol : Tolerances
+    solves : list
+        Solver statistics are appended here.
+    backend : str, optional
+
+    Returns
+    -------
+    list of PartMotion, or None
+        The motion (non-empty); ``[]`` when every motion without slip keeps
+        the weight up (the assembly may still slide: the caller solves the
+        cone's own velocity LP); None when the solve did not decide.
+    """
+    from dataclasses import replace
+
+    from .stability import _spin_rows, _split_motion, _stat
+
+    nq = len(wm.g)
+    if nq == 0:
+        return []
+    # Four cone edges at 0, 90, 180 and 270 degrees: W_tangent's first two
+    # columns of a point are its tangent axes t1, t2 (the same axes as wm's).
+    four = replace(assembly, friction=replace(assembly.friction, edges=4, inscribed=True))
+    tm = build_friction_wrench(four, contacts, np.ones(len(contacts)), uniform=True)
+    n_pts = len(wm.point_mu)
+    if tm.W_normal.shape[1] != 4 * n_pts:
+        return None
+    varies = np.isnan(frozen_coefficients(assembly, contacts))[wm.point_contact]
+    slip = np.flatnonzero((wm.point_mu > 0) | varies)
+    Wn = tm.W_normal[:, 0::4]
+    Wt = sp.hstack([tm.W_tangent[:, 4 * slip], tm.W_tangent[:, 4 * slip + 1]], format="csc")
+    WnT, WtT = Wn.T.tocsr(), Wt.T.tocsr()
+    A_ub = sp.hstack([-WnT, WnT], format="csr")
+    A_eq = sp.hstack([WtT, -WtT], format="csr")
+    if wm.spin_axes:
+        A_ub = sp.vstack([A_ub, _spin_rows(wm, 2 * nq, True)[0]], format="csr")
+    b_ub, b_eq = np.zeros(A_ub.shape[0]), np.zeros(A_eq.shape[0])
+    lo, hi = np.zeros(2 * nq), np.ones(2 * nq)
+    gg = np.concatenate([-wm.g, wm.g])
+    res = lp.solve(gg, A_eq=A_eq, b_eq=b_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
+                   backend=backend, interior=True)
+    solves.append(_stat("no-slip", res))
+    if not (res.ok and res.status == lp.OPTIMAL):
+        return None
+    best = float(res.objective)
+    if best >= -tol.motion * float(np.abs(wm.g).max()):
+        return []
+    A2 = sp.vstack([A_ub, sp.csr_matrix(gg[None, :])], format="csr")
+    b2 = np.concatenate([b_ub, [tol.motion_keep_lp * best]])
+    res2 = lp.solve(np.ones(2 * nq), A_eq=A_eq, b_eq=b_eq, A_ub=A2, b_ub=b2, lb=lo, ub=hi,
+                    backend=backend, interior=True)
+    solves.append({**_stat("no-slip-clean", res2), "quadratic": False})
+    x = res2.x if (res2.ok and res2.status == lp.OPTIMAL) else res.x
+    q = x[:nq] - x[nq:]
+    physical = q * wm.row_scale if wm.row_scale is not None else q
+    return _split_motion(wm, physical, tol)
 
 
 def interior_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None) -> np.ndarray | None:

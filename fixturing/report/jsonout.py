@@ -97,6 +97,7 @@ def analysis_dict(res: AnalysisResult) -> dict:
         "friction": _friction_settings(asm),
         "min_mu_to_hold": _r(fr.min_mu_to_hold, 9) if fr is not None else None,
         "min_mu_undecided": bool(fr.min_mu_undecided) if fr is not None else False,
+        **({"min_mu_fails_at_any": bool(fr.fails_at_any_mu)} if fr is not None else {}),
         "held_by_friction": ({parts[p].name: n for p, n in fr.held_by_friction.items()}
                              if fr is not None else {}),
         "failure": _failure(res) if fr is not None and st.motion else None,

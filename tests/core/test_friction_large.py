@@ -220,19 +220,13 @@ def test_centred_forces_load_every_cone_edge_and_lock_the_box(monkeypatch):
     assert point_forces(wm, x).sum(axis=0)[2] == pytest.approx(parts[1].mass * G, rel=1e-6)
 
 
-def test_split_tie_break_lp_has_the_optimum_of_the_fixel_lp(monkeypatch):
-    """The fixel LP of a toppling 6-box tower with mu = 0.5, solved with the tie-break
-    split (``ds = p - m``, no ``|ds| <= u`` rows) by interior point and crossover: its
-    answer, mapped back, satisfies every row and bound of the LP as built (equilibrium
-    of every box, each fixel inside its region, ``u = |ds|``), and its objective equals
-    the simplex optimum of that LP to 1e-7."""
-    from fixturing.core import fixel_lp, lp
+def _tower_fixel_lp():
+    """The gravity-case fixel LP of a toppling 6-box tower with mu = 0.5."""
+    from fixturing.core import fixel_lp
     from fixturing.core.contacts import find_contacts
     from fixturing.core.regions import RegionSettings, build_candidates
     from fixturing.core.synthesis import SynthesisSettings
 
-    if lp.resolve_backend(None) != "highspy":
-        pytest.skip("the interior-point path needs highspy")
     parts = tower(6, 12.0)
     asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
     tol = Tolerances().resolved(asm.size)
@@ -241,9 +235,20 @@ def test_split_tie_break_lp_has_the_optimum_of_the_fixel_lp(monkeypatch):
     settings = SynthesisSettings(mode="gravity")
     problem = fixel_lp.fixel_problem(asm, contacts, cand, tol, settings, None)
     prob = fixel_lp._Problem(asm, contacts, cand, [])
-    c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns = fixel_lp._case_problem(
-        prob, problem.gravity, settings, False)
-    g = problem.gravity
+    return problem.gravity, fixel_lp._case_problem(prob, problem.gravity, settings, False)
+
+
+def test_split_tie_break_lp_has_the_optimum_of_the_fixel_lp(monkeypatch):
+    """The fixel LP of a toppling 6-box tower with mu = 0.5, solved with the tie-break
+    split (``ds = p - m``, no ``|ds| <= u`` rows) by interior point and crossover: its
+    answer, mapped back, satisfies every row and bound of the LP as built (equilibrium
+    of every box, each fixel inside its region, ``u = |ds|``), and its objective equals
+    the simplex optimum of that LP to 1e-7."""
+    from fixturing.core import fixel_lp, lp
+
+    if lp.resolve_backend(None) != "highspy":
+        pytest.skip("the interior-point path needs highspy")
+    g, (c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns) = _tower_fixel_lp()
     direct = lp.solve(c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi)
     split = fixel_lp._solve_split(c, A_eq, g, A_ub, b_ub, base, nr, None)
     assert direct.ok and split.ok
@@ -256,6 +261,37 @@ def test_split_tie_break_lp_has_the_optimum_of_the_fixel_lp(monkeypatch):
     assert np.all(x >= lo - 1e-9) and np.all(x <= hi)
     assert c @ x == pytest.approx(c @ direct.x, rel=1e-7)
     assert x[base:base + nr].sum() > 0
+
+
+def test_split_fixel_lp_gets_the_unsplit_lps_derived_time_limit(monkeypatch):
+    """The split LP's size differs from the LP as built (at 300 boxes it has fewer
+    non-zeros: a derived limit of 131 s instead of 170 s), so its own derived limit
+    could be shorter than the simplex path's: it is given the unsplit LP's.  A limit
+    the user sets (--time-limit) still decides."""
+    from fixturing.core import budget, fixel_lp, lp
+
+    if lp.resolve_backend(None) != "highspy":
+        pytest.skip("the interior-point path needs highspy")
+    g, (c, A_eq, A_ub, b_ub, lo, hi, _, base, nr, sbase, ns) = _tower_fixel_lp()
+    seen = []
+    real = lp.solve
+
+    def spy(cost, **kw):
+        res = real(cost, **kw)
+        nnz = kw["A_eq"].nnz + kw["A_ub"].nnz
+        seen.append((budget.derived_seconds(len(cost), nnz), res.size["time_limit"]))
+        return res
+
+    monkeypatch.setattr(fixel_lp.lp, "solve", spy)
+    unsplit = budget.derived_seconds(len(c), A_eq.nnz + A_ub.nnz)
+    assert fixel_lp._solve_split(c, A_eq, g, A_ub, b_ub, base, nr, None).ok
+    (own, used), = seen
+    assert own != pytest.approx(unsplit, rel=1e-9)  # the split LP's size differs ...
+    assert used == pytest.approx(unsplit, rel=1e-9)  # ... it gets the unsplit LP's limit
+    seen.clear()
+    with budget.use_limits(7.0):
+        fixel_lp._solve_split(c, A_eq, g, A_ub, b_ub, base, nr, None)
+    assert seen[0][1] == pytest.approx(7.0)
 
 
 def test_clean_fall_down_motion_on_many_cone_columns_is_the_least_l1_motion(monkeypatch):

@@ -1178,12 +1178,13 @@ def _fixel_friction_forces(wm, owner, x, fixels, mu) -> None:
 def _unheld_parts(assembly, contacts, candidates, g, settings, backend, kept) -> list[int]:
     """Parts that cannot be held even when every other part is held rigidly."""
     out = []
+    row_of = build_wrench(assembly, contacts).row_of_part
     for p in assembly.movable:
         sub_parts = [replace(q, fixed=q.fixed or (i != p)) for i, q in enumerate(assembly.parts)]
         sub = Assembly(sub_parts, assembly.gravity, assembly.friction)
         prob = _Problem(sub, contacts, candidates, [k for k in kept if k.part == p],
                         settings.grid_spacing)
-        r0 = build_wrench(assembly, contacts).row_of_part[p]
+        r0 = row_of[p]
         res, *_ = _solve_case(prob, g[r0:r0 + 6], SynthesisSettings(settings.mode), False, backend)
         if res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED:  # costs >= 0
             out.append(p)

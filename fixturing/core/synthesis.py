@@ -275,7 +275,12 @@ def _no_fixture(problem: FixelProblem, settings: SynthesisSettings, seq: fixel_l
                 t_start: float) -> SynthesisResult:
     """The result when a load case cannot be held by any fixel set."""
     res = seq.failed_result
-    unheld = fixel_lp.unheld_parts(problem, seq.failed_wrench, settings, seq.fixels)
+    # "Cannot be held even when every other part is held" answers an
+    # infeasible LP; an LP stopped at its limit (or by an error) showed no
+    # such thing, and the search (one LP per movable part) would take as
+    # long again on a large model.
+    unheld = (fixel_lp.unheld_parts(problem, seq.failed_wrench, settings, seq.fixels)
+              if res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED else [])
     names = ", ".join(problem.assembly.parts[p].display for p in unheld) or "some parts"
     name = seq.failed_case
     msg = (f"no fixture exists on the allowed faces for load case {name}: "

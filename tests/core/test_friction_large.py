@@ -360,3 +360,29 @@ def test_verification_with_friction_counts_gravity_held_only_with_an_equilibrium
     bare = verify(asm, contacts, [], cand, tol, [("gravity", g)])
     assert not bare.ok and (bare.cases_held, bare.cases_total) == (0, 1)
     assert "load case gravity is not held" in bare.messages
+
+
+def test_fixel_lp_stopped_at_its_limit_names_no_unheld_parts(monkeypatch):
+    """A fixel LP that stops at its time limit proved nothing about which parts cannot
+    be held: no per-part search runs (one LP per part, as long again on a large model),
+    no part is named, and the message gives the status."""
+    from fixturing.core import budget, fixel_lp
+    from fixturing.core.contacts import find_contacts
+    from fixturing.core.regions import RegionSettings, build_candidates
+    from fixturing.core.synthesis import SynthesisSettings, synthesize
+
+    asm = Assembly(tower(6, 12.0), friction=FrictionSettings(mu=0.5))
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    calls = []
+    real = fixel_lp.unheld_parts
+    monkeypatch.setattr(fixel_lp, "unheld_parts", lambda *a, **k: calls.append(1) or real(*a, **k))
+    with budget.use_limits(1e-9):
+        syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert not syn.ok and syn.unheld_parts == [] and not calls
+    assert "time_limit" in syn.message
+    # With time the same LP finds a fixture (test_synthesis checks that an
+    # infeasible case still names its parts).
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert syn.ok and syn.fixels

@@ -742,6 +742,7 @@ def bench_friction_synthesis(n: int) -> list[dict]:
     from fixturing.core.friction import FrictionSettings
 
     results = []
+    cand_cache: dict = {}
     blocks = tower(n, topple=True)
     for mu in (0.0, FRICTION_MU):
         asm = build_assembly(blocks)
@@ -757,12 +758,19 @@ def bench_friction_synthesis(n: int) -> list[dict]:
             continue
         t_an = time.perf_counter() - t0
         between = [c for c in res.contacts if c.b >= 0]
+        # The candidate regions do not depend on the parts' friction (the
+        # fixels are frictionless here): built once for the same contacts,
+        # and the second row says so.
+        key = (res.tolerances.gap, tuple((c.a, c.b, len(c.points)) for c in between))
+        reused = key in cand_cache
         t0 = time.perf_counter()
-        cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
-        t_cand = time.perf_counter() - t0
+        if not reused:
+            cand_cache[key] = (build_candidates(asm, between, res.tolerances.gap, RegionSettings()),
+                               time.perf_counter() - t0)
+        cand, t_cand = cand_cache[key]
         syn, t_verify = run_synthesis(asm, res, between, cand, SynthesisSettings(mode="gravity"))
         row = synthesis_row("tower-topple", n, "gravity", asm, res, cand, t_an, t_cand, syn, t_verify)
-        row.update({"mu": mu, "scene": "tower-topple (friction synthesis)"})
+        row.update({"mu": mu, "scene": "tower-topple (friction synthesis)", "candidates_reused": reused})
         # Where the time goes: the fixel LP, the gravity-forces LP, the analysis' LPs.
         lp_s = {}
         for s in row.pop("solves", []):
@@ -774,7 +782,7 @@ def bench_friction_synthesis(n: int) -> list[dict]:
             row["analysis_lps"][s["lp"]] = row["analysis_lps"].get(s["lp"], 0.0) + s["seconds"]
         results.append(row)
         emit(f"  friction synthesis toppling tower N={n} mu={mu}: analysis {t_an:.3f} s, candidates "
-             f"{t_cand:.3f} s, synthesis {row['synthesis_seconds']:.3f} s (fixel LP "
+             f"{t_cand:.3f} s{' (built for mu = 0, the same regions)' if reused else ''}, synthesis {row['synthesis_seconds']:.3f} s (fixel LP "
              f"{fmt(row['fixel_lp_seconds'])} s, gravity forces {fmt(row['gravity_forces_seconds'])} s, "
              f"verify {t_verify:.3f} s), {row['fixels']} fixels, verified {row['verified']}")
         emit("    analysis LPs: " + ", ".join(f"{k} {v:.2f} s" for k, v in row["analysis_lps"].items()))

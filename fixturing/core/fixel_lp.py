@@ -215,6 +215,11 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
                             settings.grid_spacing)
             res, base, nr, sbase, ns = _solve_case(prob, g, settings, False, problem.backend,
                                                    ramp=len(problem.cases) > 1)
+            if res.limited and not settings.fewest and _frictionless_fixels_suffice(prob, problem):
+                seq.solves.append(_stat(name, res))
+                name = f"{name}-frictionless"
+                prob, (res, base, nr, sbase, ns) = _frictionless_case(problem, settings, seq.fixels, g)
+                res.size["method"] = "frictionless fixel LP (the cone LP stopped at its limit)"
         seq.solves.append(_stat(name, res))
         if not res.ok:
             seq.failed_case, seq.failed_wrench, seq.failed_result = name, g, res
@@ -724,6 +729,28 @@ def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend) -> lp.LPRe
                      "split_variables": len(c2), "split_rows": int(A_eq.shape[0] + n_h),
                      "method": "interior point, crossover, split tie-break"})
     return res
+
+
+def _frictionless_fixels_suffice(prob: _Problem, problem: FixelProblem) -> bool:
+    """True when the frictionless fixel LP's answer is a fixture of this friction model.
+
+    With frictionless fixels and the parts' cones (large models only, where
+    the cone LP is solved by interior point), every equilibrium of the
+    frictionless model is one of the friction model: each cone contains its
+    normal.  So when the cone LP stops at its limit the frictionless LP's
+    fixels hold the assembly too (not with the fewest force friction
+    allows); verification checks them with the cones.
+    """
+    return (_cone_lp_is_large(prob, problem.backend) and problem.assembly.friction.fixel_mu == 0.0)
+
+
+def _frictionless_case(problem: FixelProblem, settings: SynthesisSettings, kept: list[Fixel],
+                       g: np.ndarray):
+    """The fixel LP of one case with every contact frictionless: the problem and its answer."""
+    parts = [replace(q, friction=None) for q in problem.assembly.parts]
+    plain = Assembly(parts, problem.assembly.gravity, replace(problem.assembly.friction, mu=0.0))
+    prob = _Problem(plain, problem.contacts, problem.candidates, kept, settings.grid_spacing)
+    return prob, _solve_case(prob, g, settings, False, problem.backend)
 
 
 def _cone_lp_is_large(prob: _Problem, backend) -> bool:

@@ -386,3 +386,48 @@ def test_fixel_lp_stopped_at_its_limit_names_no_unheld_parts(monkeypatch):
     # infeasible case still names its parts).
     syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
     assert syn.ok and syn.fixels
+
+
+def test_cone_fixel_lp_at_its_limit_falls_back_to_the_frictionless_fixels(monkeypatch):
+    """Frictionless fixels and a cone fixel LP that stops at its limit (forced here on the
+    6-box toppling tower, mu = 0.5): the frictionless fixel LP's fixels are used (every
+    cone contains its normal, so they hold with friction too).  The fixture is verified
+    with the cones (that checks each fixel lies on its face), every fixel carries load, and the floor's
+    cone forces plus the fixel forces carry the whole weight."""
+    from fixturing.core import budget, fixel_lp, lp
+    from fixturing.core.contacts import find_contacts
+    from fixturing.core.regions import RegionSettings, build_candidates
+    from fixturing.core.synthesis import SynthesisSettings, synthesize
+
+    if lp.resolve_backend(None) != "highspy":
+        pytest.skip("the interior-point path needs highspy")
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 0)
+    real = fixel_lp._solve_split
+
+    def stopped(*a, **k):
+        with budget.use_limits(1e-9):
+            return real(*a, **k)
+
+    monkeypatch.setattr(fixel_lp, "_solve_split", stopped)
+    parts = tower(6, 12.0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    names = [s["lp"] for s in syn.solves]
+    assert "gravity" in names and "gravity-frictionless" in names
+    first = syn.solves[names.index("gravity")]
+    assert first["status"] in lp.LIMITS
+    assert syn.ok and syn.verification.ok and syn.fixels
+    weight = sum(p.mass for p in parts if not p.fixed) * G
+    for f in syn.fixels:
+        assert f.force > 0 and parts[f.part].face_by_name(f.face) is not None
+    check = run_analysis(Assembly(parts, friction=FrictionSettings(mu=0.5)),
+                         extra_contacts=[f.contact() for f in syn.fixels], require_fixed=True)
+    assert check.verdict == "stable"
+    floor = sum(fv.sum(0) for ct, fv in zip(check.contacts, check.contact_force_vectors())
+                if ct.b >= 0 and (parts[ct.b].fixed or parts[ct.a].fixed))
+    fix = sum(fv.sum(0) for ct, fv in zip(check.contacts, check.contact_force_vectors()) if ct.b < 0)
+    assert (floor + fix)[2] == pytest.approx(weight, rel=1e-6)
+    assert abs((floor + fix)[0]) <= 1e-6 * weight and abs((floor + fix)[1]) <= 1e-6 * weight

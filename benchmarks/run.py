@@ -736,11 +736,20 @@ def bench_friction(sizes: list[int], repeat: int) -> list[dict]:
     return results + bench_friction_synthesis(max(sizes))
 
 
-def bench_friction_synthesis(n: int) -> list[dict]:
+def bench_friction_synthesis(n: int, solve_limit: float | None = None) -> list[dict]:
     """Gravity-mode synthesis on the toppling tower of ``n`` boxes, frictionless and with
-    ``mu = 0.5`` in the same run (core, no FreeCAD); the synthesis-to-frictionless ratio."""
+    ``mu = 0.5`` in the same run (core, no FreeCAD); the synthesis-to-frictionless ratio.
+    ``solve_limit`` (``--solve-limit``) replaces every solve's size-derived time limit
+    (HiGHS' limits are wall-clock seconds: on a shared, loaded machine the derived ones
+    can stop an LP that would finish)."""
+    from fixturing.core.budget import use_limits
     from fixturing.core.friction import FrictionSettings
 
+    with use_limits(solve_limit):
+        return _friction_synthesis_rows(n, solve_limit, FrictionSettings)
+
+
+def _friction_synthesis_rows(n: int, solve_limit: float | None, FrictionSettings) -> list[dict]:
     results = []
     cand_cache: dict = {}
     blocks = tower(n, topple=True)
@@ -770,7 +779,8 @@ def bench_friction_synthesis(n: int) -> list[dict]:
         cand, t_cand = cand_cache[key]
         syn, t_verify = run_synthesis(asm, res, between, cand, SynthesisSettings(mode="gravity"))
         row = synthesis_row("tower-topple", n, "gravity", asm, res, cand, t_an, t_cand, syn, t_verify)
-        row.update({"mu": mu, "scene": "tower-topple (friction synthesis)", "candidates_reused": reused})
+        row.update({"mu": mu, "scene": "tower-topple (friction synthesis)", "candidates_reused": reused,
+                    "solve_limit": solve_limit})
         # Where the time goes: the fixel LP, the gravity-forces LP, the analysis' LPs.
         lp_s = {}
         for s in row.pop("solves", []):
@@ -836,6 +846,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="tower sizes of the fewest-fixel benchmark")
     ap.add_argument("--mip-compare", action="store_true",
                     help="run each MIP size without and then with the motion cuts")
+    ap.add_argument("--solve-limit", type=float, default=None,
+                    help="friction-synthesis: seconds per solve instead of the size-derived limits")
     ap.add_argument("--mip-time-limit", type=float, default=None, help="MIP time limit in s (default 30, the CLI's; quick 5)")
     ap.add_argument("--budget", type=float, default=60.0,
                     help="seconds a non-gravity mode at N >= 1000 may take (estimated from the gravity run)")
@@ -893,7 +905,7 @@ def main(argv: list[str] | None = None) -> int:
         printers.append(lambda res=res: print_friction(res))
     elif "friction-synthesis" in parts:
         emit("Running the friction synthesis benchmark ...")
-        res = bench_friction_synthesis(max(sizes if args.sizes or args.quick else [1000]))
+        res = bench_friction_synthesis(max(sizes if args.sizes or args.quick else [1000]), args.solve_limit)
         (out / "friction_synthesis.json").write_text(json.dumps({"environment": env, "results": res},
                                                                 indent=1, default=str))
         printers.append(lambda res=res: print_friction(res))

@@ -627,16 +627,20 @@ def bench_mip(sizes: list[int], time_limit: float, compare: bool = False) -> lis
     from fixturing.core import fewest
 
     results = []
-    rounds_default = fewest.CUT_ROUNDS
+    rounds_default, groups_default = fewest.CUT_ROUNDS, fewest.GROUP_PARTS
+    # compare: no motion cuts; the cuts without the smallest falling groups; all.
+    variants = ((0, 0), (rounds_default, 0), (rounds_default, groups_default)) if compare else \
+        ((rounds_default, groups_default),)
     for n in sizes:
         asm, res, between, cand, t_an, t_cand = prepare(tower(n, topple=True))
-        for rounds in ((0, rounds_default) if compare else (rounds_default,)):
-            fewest.CUT_ROUNDS = rounds
+        for rounds, groups in variants:
+            fewest.CUT_ROUNDS, fewest.GROUP_PARTS = rounds, groups
             try:
                 results.append(_mip_row(n, asm, res, between, cand, t_cand, time_limit))
             finally:
-                fewest.CUT_ROUNDS = rounds_default
+                fewest.CUT_ROUNDS, fewest.GROUP_PARTS = rounds_default, groups_default
             results[-1]["motion_cuts_on"] = rounds > 0
+            results[-1]["groups_on"] = groups > 0
     return results
 
 
@@ -658,7 +662,8 @@ def _mip_row(n, asm, res, between, cand, t_cand, time_limit) -> dict:
            "heuristic_steps": heur[0].get("steps") if heur else None,
            "start_fixels": m.get("start_fixels"), "cuts": m.get("cuts"),
            "cut_seconds": m.get("cut_seconds"), "relaxation_bound": m.get("relaxation_bound"),
-           "lower_bound": m.get("lower_bound"),
+           "lower_bound": m.get("lower_bound"), "cover_bound": m.get("cover_bound"),
+           "groups": m.get("groups"),
            "cpu_synthesis": CPU.get("synthesis"),
            "time_limit": time_limit, "solves": syn.solves}
     emit(f"  MIP tower N={n}: {row['regions']} regions, {fmt(row['mip_seconds'])} s, "
@@ -667,12 +672,14 @@ def _mip_row(n, asm, res, between, cand, t_cand, time_limit) -> dict:
 
 
 def print_mip(results: list[dict]) -> None:
-    headers = ["N", "motion cuts", "regions", "binaries", "heuristic s", "start fixels", "cuts", "cut s", "MIP s", "status",
-               "total s", "CPU s", "fixels", "fixels LP", "lower bound", "gap", "verified"]
-    rows = [[r["n"], "on" if r.get("motion_cuts_on", True) else "off", r["regions"], r["integers"], r.get("heuristic_seconds"), r.get("start_fixels"),
+    headers = ["N", "motion cuts", "groups", "regions", "binaries", "heuristic s", "start fixels", "cuts", "cut s", "MIP s",
+               "status", "total s", "CPU s", "fixels", "fixels LP", "cover bound", "lower bound", "gap", "verified"]
+    rows = [[r["n"], "on" if r.get("motion_cuts_on", True) else "off",
+             r.get("groups") if r.get("groups_on", True) else "off", r["regions"], r["integers"],
+             r.get("heuristic_seconds"), r.get("start_fixels"),
              r.get("cuts"), r.get("cut_seconds"), r["mip_seconds"], r["mip_status"], r["synthesis_seconds"],
-             r.get("cpu_synthesis"), r["fixels"], r["lp_fixels"], r.get("lower_bound"), r["mip_gap"],
-             r["verified"]] for r in results]
+             r.get("cpu_synthesis"), r["fixels"], r["lp_fixels"], r.get("cover_bound"), r.get("lower_bound"),
+             r["mip_gap"], r["verified"]] for r in results]
     limit = results[0]["time_limit"] if results else 0
     emit(table(f"Fewest fixels (MIP, gravity mode, toppling tower, time limit {limit:g} s; "
                "total includes the plain LP run for comparison)", headers, rows))
@@ -845,7 +852,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mip-sizes", type=int, nargs="+", default=[2, 5, 10, 20, 50, 60],
                     help="tower sizes of the fewest-fixel benchmark")
     ap.add_argument("--mip-compare", action="store_true",
-                    help="run each MIP size without and then with the motion cuts")
+                    help="run each MIP size without the motion cuts, with them but without the smallest falling groups, and with all")
     ap.add_argument("--solve-limit", type=float, default=None,
                     help="friction-synthesis: seconds per solve instead of the size-derived limits")
     ap.add_argument("--mip-time-limit", type=float, default=None, help="MIP time limit in s (default 30, the CLI's; quick 5)")

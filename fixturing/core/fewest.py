@@ -23,7 +23,12 @@ This module makes the problem easier in four ways:
    (or rocks without work) with no contact between parts resisting it
    must be blocked by some fixel: :mod:`fixturing.core.motion_cuts` turns
    such motions into cover rows, with knapsack coefficients from virtual
-   work (:func:`motion_cut_pool`, :func:`knapsack_coefficients`).
+   work (:func:`motion_cut_pool`, :func:`knapsack_coefficients`).  The
+   smallest groups that fall with every other part held
+   (:func:`smallest_falling_groups`) give rows that are often disjoint, and
+   the set cover of all plain rows (:func:`cover_bound`) is a lower bound
+   of its own: on a toppling tower of 50 boxes it proves 14 fixels where
+   the relaxation proved about one.
 4. **Deadline.**  The MIP gets what is left of the time limit; when none is
    left, the heuristic's answer stands.
 
@@ -77,6 +82,11 @@ MIN_CUT_COEF = 1e-3
 CUT_SHARE = 0.4
 #: Random non-level functionals tried per relaxation round.
 RELAX_DIRECTIONS = 4
+#: Largest group tried by :func:`motion_cut_pool`'s smallest local falls:
+#: a part with at most this many of the parts resting on it (0: none tried).
+GROUP_PARTS = 16
+#: Seconds the set-cover MIP of :func:`cover_bound` may take.
+COVER_SECONDS = 2.0
 
 
 @dataclass
@@ -235,6 +245,105 @@ def needy_parts(model: FewestModel, row_of_part: dict, backend, deadline: float 
         if res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED:
             out.append(p)
     return out
+
+
+def smallest_falling_groups(separator, closure: dict, deadline: float | None = None):
+    """For each part, the smallest of its lower groups that falls alone: their cuts.
+
+    A part's *lower groups* are the prefixes of its closure
+    (:func:`resting_closure`) ordered from the bottom up (by decreasing
+    closure size: a part under another carries a superset), of at most
+    :data:`GROUP_PARTS` parts and fewer than the whole closure (which
+    :func:`motion_cut_pool` tries itself).  The first prefix with a local
+    fall (:meth:`~fixturing.core.motion_cuts.MotionSeparator.local_fall`,
+    every other part held still) gives a cover row.
+
+    Validity is that of every local fall (:mod:`fixturing.core.motion_cuts`):
+    the group's motion is admissible for the contacts with the held parts,
+    so a fixture with no fixel in ``B(q)`` leaves it free to fall.  The
+    group need not be connected and need not be the smallest one; being
+    small only makes rows of different parts disjoint more often, and
+    ``k`` pairwise disjoint rows prove ``k`` fixels (:func:`cover_bound`).
+
+    Parameters
+    ----------
+    separator : motion_cuts.MotionSeparator
+    closure : dict
+        Part -> set of parts (itself and those resting on it).
+    deadline : float, optional
+        ``time.perf_counter()`` value after which no more LPs start.
+
+    Yields
+    ------
+    list of motion_cuts.MotionCut
+    """
+    start = 1
+    for part in sorted(closure, key=lambda p: (-len(closure[p]), p)):
+        order = sorted(closure[part], key=lambda q: (-len(closure.get(q, ())), q))
+        if order[0] != part:
+            order.remove(part)
+            order.insert(0, part)
+        top = min(len(order) - 1, GROUP_PARTS)
+        size = max(1, min(start, top))
+        while size <= top:
+            if deadline is not None and time.perf_counter() >= deadline:
+                return
+            found = [c for c in separator.local_fall(order[:size]) if len(c.units)]
+            if found:
+                yield found
+                break
+            size += 1
+        # The next part (one level up, in a stack) falls from about the same size.
+        start = max(1, size - 1)
+
+
+def cover_bound(cut_sets: list, n_units: int, time_limit: float | None = None, backend=None) -> float:
+    """A lower bound on the fixels of every verified fixture, from the cover rows alone.
+
+    Every plain row ``sum_{k in S} z_k >= 1`` (knapsack rows are left out)
+    holds for every verified fixture, so the fewest units that meet every
+    row (a set cover, solved as a small MIP with only these rows) is a
+    lower bound on the MIP's count: the MIP has the same rows and more.
+    HiGHS' own dual bound is used when the time limit stops it, and the
+    number of pairwise disjoint rows found greedily (each needs a unit of
+    its own) when that is larger.  Neither needs the equilibrium rows,
+    which at a thousand regions take longer to relax than the budget.
+
+    Parameters
+    ----------
+    cut_sets : list
+        Cover rows (unit arrays; ``(units, coefs)`` entries are skipped).
+    n_units : int
+    time_limit : float, optional
+        Seconds for the set-cover MIP (default :data:`COVER_SECONDS`).
+    backend : str or None
+
+    Returns
+    -------
+    float
+        0 when there are no rows.
+    """
+    rows = [np.unique(np.asarray(u, np.int64)) for u in cut_sets if not isinstance(u, tuple)]
+    rows = [u for u in rows if len(u)]
+    if not rows:
+        return 0.0
+    used = np.zeros(n_units, bool)
+    disjoint = 0
+    for u in sorted(rows, key=len):
+        if not used[u].any():
+            used[u] = True
+            disjoint += 1
+    A = sp.csr_matrix((-np.ones(sum(len(u) for u in rows)),
+                       (np.repeat(np.arange(len(rows)), [len(u) for u in rows]), np.concatenate(rows))),
+                      shape=(len(rows), n_units))
+    res = lp.solve(np.ones(n_units), A_ub=A, b_ub=-np.ones(len(rows)), lb=np.zeros(n_units),
+                   ub=np.ones(n_units), integrality=np.ones(n_units, int),
+                   time_limit=COVER_SECONDS if time_limit is None else time_limit, backend=backend)
+    best = float(disjoint)
+    if res.x is not None and np.isfinite(res.objective):
+        gap = res.mip_gap if np.isfinite(res.mip_gap) else 1.0
+        best = max(best, float(res.objective) * (1.0 - min(max(gap, 0.0), 1.0)))
+    return best
 
 
 def resting_closure(assembly, contacts, row_of_part: dict) -> dict | None:
@@ -519,8 +628,12 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
                     cut_sets: list, tie_break_cols: np.ndarray, deadline: float | None,
                     backend=None, rounds: int | None = None,
                     closure: dict | None = None) -> tuple[list[np.ndarray], dict]:
-    """Cover cuts from motions (:mod:`fixturing.core.motion_cuts`), found two ways.
+    """Cover cuts from motions (:mod:`fixturing.core.motion_cuts`), found three ways.
 
+    0. For every part, the smallest group of it and the parts resting on
+       it (from the bottom up) that falls alone
+       (:func:`smallest_falling_groups`); these come first and may use all
+       the time.
     1. For every part (``closure``: with the parts resting on it), the
        motion of that group alone that falls and that the fewest units
        block (:meth:`~fixturing.core.motion_cuts.MotionSeparator.local_fall`).
@@ -593,9 +706,16 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
     if rounds <= 0:
         return pool, stats
     rng = np.random.default_rng(7)
-    # Each part with the parts resting on it, toppling alone (the rest held).
     t0 = time.perf_counter()
     half = None if deadline is None else t0 + 0.5 * (deadline - t0)
+    # The smallest falling groups first: their rows are often disjoint
+    # (a tall stack has one every few levels), which lifts the bound.  They
+    # may take all the time: at a thousand regions the relaxation rounds
+    # below do not finish one LP within it, and these rows give the bound.
+    stats["groups"] = 0
+    for group in smallest_falling_groups(separator, closure or {}, deadline):
+        stats["groups"] += add(group)
+    # Each part with all the parts resting on it, toppling alone (the rest held).
     for group in (closure or {}).values():
         if half is not None and time.perf_counter() >= half:
             break
@@ -672,6 +792,11 @@ def solve_fewest(model: FewestModel, heur: Heuristic, bounds: np.ndarray, needy:
     n = len(model.c)
     m = model.n_units
     sets = part_cut_sets(model, needy) if cut_sets is None else list(cut_sets)
+    # The cover rows' own set cover: a bound HiGHS' root often misses at this size.
+    t_cover = time.perf_counter()
+    cover = cover_bound(sets, m, min(COVER_SECONDS, 0.1 * time_limit), backend)
+    cover = float(np.ceil(cover - 1e-6)) if cover > 0 else 0.0
+    time_limit = max(time_limit - (time.perf_counter() - t_cover), budget.MIN_SOLVE_SECONDS)
     arr = _mip_matrices(model, bounds, sets, tie_break_cols)
     c = arr["c"]
     integrality = np.r_[np.zeros(n, int), np.ones(m, int)]
@@ -681,11 +806,11 @@ def solve_fewest(model: FewestModel, heur: Heuristic, bounds: np.ndarray, needy:
                    lb=arr["lb"], ub=arr["ub"], integrality=integrality, time_limit=time_limit,
                    backend=backend, start=start)
     h_obj = float(c @ start)
-    lower = max(float(len(needy)), float(lower or 0.0))
+    lower = max(float(len(needy)), float(lower or 0.0), cover)
     if res.x is not None and np.isfinite(res.objective) and np.isfinite(res.mip_gap):
         lower = max(lower, res.objective * (1.0 - min(max(res.mip_gap, 0.0), 1.0)))
     stats = {"cuts": len(sets), "start_fixels": int(len(heur.units)), "start_objective": h_obj,
-             "lower_bound": lower}
+             "lower_bound": lower, "cover_bound": cover}
     if res.x is not None and float(c @ res.x) < h_obj - 1e-9:
         units = np.flatnonzero(res.x[n:] > 0.5)
         return MIPOutcome(x=res.x[:n], units=units, lower=lower, result=res, stats=stats)

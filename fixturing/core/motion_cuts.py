@@ -169,18 +169,21 @@ class MotionSeparator:
         of the units that can push it back, not of every unit above.
         """
         nq, m = self.nq, self.model.n_units
-        hi = np.zeros(nq)
-        for p in moving:
-            r0 = self.row_of_part.get(p)
-            if r0 is not None:
-                hi[r0:r0 + 6] = 1.0
-        if not hi.any():
+        cols = [np.arange(r0, r0 + 6) for p in moving if (r0 := self.row_of_part.get(p)) is not None]
+        if not cols:
             return []
-        first = lp.solve(-self.g, A_ub=self.base, b_ub=np.zeros(self.base.shape[0]), lb=-hi, ub=hi,
-                         backend=self.backend)
-        if not (first.ok and first.x is not None) or float(self.g @ first.x) <= self.m_fall / LOCAL_FRACTION:
+        # The held parts' twists are zero: the LPs keep only the moving
+        # parts' columns and the rows that touch them (the same LPs, smaller).
+        cols = np.unique(np.concatenate(cols))
+        nc = len(cols)
+        base = self.base[:, cols]
+        base = base[np.flatnonzero(np.diff(base.indptr) > 0)]
+        g = self.g[cols]
+        one = np.ones(nc)
+        first = lp.solve(-g, A_ub=base, b_ub=np.zeros(base.shape[0]), lb=-one, ub=one, backend=self.backend)
+        if not (first.ok and first.x is not None) or float(g @ first.x) <= self.m_fall / LOCAL_FRACTION:
             return []
-        gamma = LOCAL_FRACTION * float(self.g @ first.x)
+        gamma = LOCAL_FRACTION * float(g @ first.x)
         # Only the units of moving parts can block (the others' columns see q = 0).
         mine = np.isin(self.model.unit_part, np.asarray(list(moving), np.int64))
         units = np.flatnonzero(mine)
@@ -189,16 +192,18 @@ class MotionSeparator:
         local[units] = np.arange(len(units))
         nv, mu = len(rows), len(units)
         S = sp.csr_matrix((-np.ones(nv), (np.arange(nv), local[self.vertex_unit[rows]])), shape=(nv, mu))
-        A = sp.vstack([sp.hstack([self.base, sp.csr_matrix((self.base.shape[0], mu))]),
-                       sp.hstack([-self.VT[rows], S]),
-                       sp.hstack([sp.csr_matrix(-self.g[None, :]), sp.csr_matrix((1, mu))])], format="csr")
+        A = sp.vstack([sp.hstack([base, sp.csr_matrix((base.shape[0], mu))]),
+                       sp.hstack([-self.VT[rows][:, cols], S]),
+                       sp.hstack([sp.csr_matrix(-g[None, :]), sp.csr_matrix((1, mu))])], format="csr")
         b = np.r_[np.zeros(A.shape[0] - 1), -gamma]
         w = np.ones(mu) if weights is None else np.asarray(weights, float)[units]
-        res = lp.solve(np.r_[np.zeros(nq), w], A_ub=A, b_ub=b, lb=np.r_[-hi, np.zeros(mu)],
-                       ub=np.r_[hi, np.full(mu, np.inf)], backend=self.backend)
-        q = res.x[:nq] if res.ok and res.x is not None else first.x
-        if float(self.g @ q) <= self.m_fall:
-            q = first.x
+        res = lp.solve(np.r_[np.zeros(nc), w], A_ub=A, b_ub=b, lb=np.r_[-one, np.zeros(mu)],
+                       ub=np.r_[one, np.full(mu, np.inf)], backend=self.backend)
+        q_loc = res.x[:nc] if res.ok and res.x is not None else first.x
+        if float(g @ q_loc) <= self.m_fall:
+            q_loc = first.x
+        q = np.zeros(nq)
+        q[cols] = q_loc
         return [MotionCut(self.blocking_units(q), "falls", q)]
 
     def cuts(self, open_units: np.ndarray, directions: int = 0, rng=None) -> list[MotionCut]:

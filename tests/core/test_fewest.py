@@ -356,3 +356,49 @@ def test_gravity_fewest_on_a_rocking_disc_gives_the_lp_fixture_with_its_locators
     assert syn.fixels and "zero-work motion" in syn.message
     # The gravity case's forces still balance the weight: the locators carry (almost) nothing.
     assert sum(f.force for f in syn.fixels) < 1e-6 * asm.parts[0].mass * G
+
+
+def test_cover_bound_counts_the_fewest_units_meeting_every_row():
+    # Disjoint rows: one unit each.
+    assert fewest.cover_bound([np.array([0, 1]), np.array([2, 3]), np.array([4])], 6) == pytest.approx(3.0)
+    # A triangle of pairs: no two rows are disjoint, the relaxation is 1.5, the cover needs 2.
+    tri = [np.array([0, 1]), np.array([1, 2]), np.array([0, 2])]
+    assert fewest.cover_bound(tri, 3) == pytest.approx(2.0)
+    # Knapsack rows (units, coefficients) carry no count: left out.
+    assert fewest.cover_bound([(np.array([0, 1]), np.array([0.5, 0.5]))], 2) == 0.0
+    assert fewest.cover_bound([], 4) == 0.0
+
+
+def test_smallest_falling_groups_give_valid_disjoint_rows_that_prove_the_optimum(monkeypatch):
+    from fixturing.core.motion_cuts import MotionSeparator
+
+    asm = _tower(12)
+    settings = SynthesisSettings(mode="gravity", fewest=True, time_limit=20)
+    res, between, cand, problem = _problem(asm, settings)
+    assert res.verdict == "unstable"
+    prob, model, start, cols = _model(problem, settings)
+    sep = MotionSeparator(model, prob.wm, np.asarray(asm.gravity, float), problem.tol)
+    closure = fewest.resting_closure(asm, between, prob.wm.row_of_part)
+    rows = [c.units for cuts in fewest.smallest_falling_groups(sep, closure) for c in cuts]
+    assert len(rows) >= 3
+    everything = np.arange(model.n_units)
+    for units in rows:
+        # Each row is valid: with every unit open except its own, no equilibrium exists.
+        r = model.restricted(np.setdiff1d(everything, units), None, None)
+        assert not r.ok, units
+        # ... and it is local: it leaves out the top box's units, which the full closure's row holds.
+        assert len(units) < model.n_units // 2
+    bound = fewest.cover_bound(rows, model.n_units)
+    assert bound == pytest.approx(3.0)
+    # Without these rows the other cuts prove less than three.
+    monkeypatch.setattr(fewest, "GROUP_PARTS", 0)
+    _, _, before = _synthesised(asm, settings)
+    (mip_before,) = [s for s in before.solves if s.get("integers")]
+    monkeypatch.setattr(fewest, "GROUP_PARTS", 16)
+    # With them the MIP's bound meets a verified fixture of three fixels: the optimum.
+    _, _, syn = _synthesised(asm, settings)
+    (mip,) = [s for s in syn.solves if s.get("integers")]
+    assert syn.ok and syn.verification.ok and len(syn.fixels) == 3
+    assert mip["cover_bound"] == pytest.approx(3.0) and mip["groups"] >= 3
+    assert mip["lower_bound"] >= 3.0 - 1e-6 and syn.mip_gap < 0.01
+    assert mip_before["cover_bound"] < 3.0 - 1e-6

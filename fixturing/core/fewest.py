@@ -28,7 +28,7 @@ This module makes the problem easier in four ways:
    (:func:`smallest_falling_groups`) give rows that are often disjoint, and
    the set cover of all plain rows (:func:`cover_bound`) is a lower bound
    of its own: on a toppling tower of 50 boxes it proves 14 fixels where
-   the relaxation proved about one.
+   the relaxation proved about one (13 in the benchmark run).
 4. **Deadline.**  The MIP gets what is left of the time limit; when none is
    left, the heuristic's answer stands.
 

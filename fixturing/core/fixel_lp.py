@@ -678,6 +678,10 @@ def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewe
         res = _solve_split(c, A_eq, g, A_ub, b_ub, base, nr, backend)
         if res.ok or res.limited or res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED:
             return res, base, nr, sbase, ns
+    elif not fewest and _split_simplex_pays(prob, nr, backend):
+        res = _solve_split(c, A_eq, g, A_ub, b_ub, base, nr, backend, interior=False)
+        if res.ok or res.limited or res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED:
+            return res, base, nr, sbase, ns
     res = lp.solve(
         c, A_eq=A_eq, b_eq=-g, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
         integrality=integrality, time_limit=settings.time_limit if fewest else None,
@@ -686,7 +690,8 @@ def _solve_case(prob: _Problem, g: np.ndarray, settings: SynthesisSettings, fewe
     return res, base, nr, sbase, ns
 
 
-def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend) -> lp.LPResult:
+def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend,
+                 interior: bool = True) -> lp.LPResult:
     """The fixel LP of one case with the tie-break split, by interior point and crossover.
 
     The tie-break variables ``u >= |ds|``, ``w >= |dt|`` of
@@ -699,7 +704,10 @@ def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend) -> lp.LPRe
     friction the solve took 19 s instead of 31 s, the same objective and
     regions.  The answer is mapped back to the variables of
     :func:`_case_problem` (``u = |ds|``, ``w = |dt|``); the solve record
-    says ``method: "interior point, crossover, split tie-break"``.
+    says ``method: "interior point, crossover, split tie-break"``.  With
+    ``interior=False`` the split LP is solved by HiGHS' default (dual)
+    simplex instead, and the record says ``"simplex, split tie-break"``
+    (see :func:`_split_simplex_pays`).
     """
     n_var = len(c)
     n_cols = n_var - 2 * nr
@@ -718,7 +726,7 @@ def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend) -> lp.LPRe
         n_var, int(sp.csr_matrix(A_eq).nnz + sp.csr_matrix(A_ub).nnz))
     res = lp.solve(c2, A_eq=sp.hstack([Ae, -Ae[:, d]], format="csc"), b_eq=-g,
                    A_ub=sp.hstack([Au, -Au[:, d]], format="csc"), b_ub=b_ub[:n_h],
-                   backend=backend, interior=True, crossover=True, time_limit=own)
+                   backend=backend, interior=interior, crossover=interior, time_limit=own)
     if res.x is not None:
         x = np.zeros(n_var)
         x[:n_cols] = res.x[:n_cols]
@@ -727,7 +735,8 @@ def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend) -> lp.LPRe
         res.x = x
     res.size.update({"variables": n_var, "rows": int(A_eq.shape[0] + A_ub.shape[0]),
                      "split_variables": len(c2), "split_rows": int(A_eq.shape[0] + n_h),
-                     "method": "interior point, crossover, split tie-break"})
+                     "method": ("interior point, crossover, split tie-break" if interior
+                                else "simplex, split tie-break")})
     return res
 
 
@@ -751,6 +760,29 @@ def _frictionless_case(problem: FixelProblem, settings: SynthesisSettings, kept:
     plain = Assembly(parts, problem.assembly.gravity, replace(problem.assembly.friction, mu=0.0))
     prob = _Problem(plain, problem.contacts, problem.candidates, kept, settings.grid_spacing)
     return prob, _solve_case(prob, g, settings, False, problem.backend)
+
+
+#: Fewest candidate regions for which a frictionless one-case fixel LP is
+#: solved in the split form by the simplex (:func:`_split_simplex_pays`).
+#: Smaller LPs (the tests, the demo, towers of up to about 100 boxes) keep
+#: the form with the ``|ds| <= u`` rows and their answers bit for bit.
+SPLIT_SIMPLEX_MIN_REGIONS = 2500
+
+
+def _split_simplex_pays(prob: _Problem, nr: int, backend) -> bool:
+    """True when a frictionless fixel LP is large enough to be solved in the split form.
+
+    The split form (:func:`_solve_split`) has the same optimal value, forces
+    and points, and four rows fewer per region.  Without the ``|ds| <= u``
+    rows HiGHS' dual simplex needs far fewer iterations: on the 300-box
+    toppling tower (5840 regions) 2 705 instead of 19 301, 1.2 instead of
+    16.0 CPU s, the same objective to 1e-10 relative.  The simplex path
+    (vertex) may end at another optimal vertex than the unsplit LP on a
+    degenerate problem, so it is used only from
+    :data:`SPLIT_SIMPLEX_MIN_REGIONS` regions on.
+    """
+    return (not prob.wm.frictional and nr >= SPLIT_SIMPLEX_MIN_REGIONS
+            and lp.resolve_backend(backend) == "highspy")
 
 
 def _cone_lp_is_large(prob: _Problem, backend) -> bool:

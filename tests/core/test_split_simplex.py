@@ -1,0 +1,107 @@
+"""The frictionless gravity fixel LP of large models, solved in the split form by the simplex.
+
+Above :data:`fixturing.core.fixel_lp.SPLIT_SIMPLEX_MIN_REGIONS` candidate
+regions the one-case fixel LP drops its ``|ds| <= u`` rows (``ds = p - m``):
+the tests lower the threshold to reach that path on a small toppling tower.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fixturing.core import fixel_lp, lp
+from fixturing.core.contacts import find_contacts
+from fixturing.core.model import Assembly
+from fixturing.core.polyhedron import box_part
+from fixturing.core.regions import RegionSettings, build_candidates
+from fixturing.core.stability import analyze
+from fixturing.core.synthesis import SynthesisSettings, synthesize
+from fixturing.core.tolerance import Tolerances
+
+SPLIT = "simplex, split tie-break"
+
+
+def toppling_tower(n: int) -> list:
+    """A floor and ``n`` 20 x 20 x 10 boxes, each 12 mm further along x than the one below."""
+    parts = [box_part("Floor", (200, 200, 10), (-100, -100, -10), fixed=True)]
+    for i in range(n):
+        parts.append(box_part(f"B{i}", (20, 20, 10), (-10 + 12.0 * i, -10, 10 * i)))
+    return parts
+
+
+def _scene(n: int):
+    parts = toppling_tower(n)
+    asm = Assembly(parts)
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    return parts, asm, tol, contacts, cand
+
+
+def _needs_highspy():
+    if lp.resolve_backend(None) != "highspy":
+        pytest.skip("the split simplex path is taken with highspy only")
+
+
+def test_split_simplex_fixture_is_verified_with_the_optimal_force_and_balances_weight(monkeypatch):
+    """A toppling 8-box tower, gravity mode, with the threshold lowered to 1 region: the
+    fixel LP is solved in the split form by the simplex.  The fixture is verified; its
+    total fixel force is the unsplit LP's (1e-6 relative); each fixel lies on its
+    face, inside its region; the fixel forces with the floor's contact forces balance the
+    weight of the boxes; the stability analysis with the fixels says stable."""
+    _needs_highspy()
+    parts, asm, tol, contacts, cand = _scene(8)
+    assert analyze(asm, contacts, tol).verdict == "unstable"
+    unsplit = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert unsplit.ok
+    assert [s.get("method") for s in unsplit.solves if s["lp"] == "gravity"] == [None]
+
+    monkeypatch.setattr(fixel_lp, "SPLIT_SIMPLEX_MIN_REGIONS", 1)
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert syn.ok, syn.message
+    assert [s.get("method") for s in syn.solves if s["lp"] == "gravity"] == [SPLIT]
+    grav = [s for s in syn.solves if s["lp"] == "gravity"][0]
+    assert grav["rows"] > grav["split_rows"]  # the |ds| <= u rows were dropped
+    # The LP optimum (fixel force plus the tie-break) is the unsplit one's.
+    assert syn.total_force == pytest.approx(unsplit.total_force, rel=1e-6)
+    for f in syn.fixels:
+        face = parts[f.part].face_by_name(f.face)
+        assert abs((f.point - face.origin) @ face.normal) <= tol.gap
+        reg = cand.regions[f.region]
+        assert np.all(reg.halfplanes[:, :2] @ f.st <= reg.halfplanes[:, 2] + 1e-6 * max(1.0, np.abs(f.st).max()))
+    # Gravity mode holds gravity: with the fixels the tower no longer falls (sliding
+    # along the contacts, which does no work, may stay free: neutral).
+    st = analyze(asm, contacts + [f.contact() for f in syn.fixels], tol)
+    assert st.verdict in ("stable", "neutral")
+    # The fixel forces as reported, with compressive contact forces, balance gravity on
+    # every box (force and moment rows).
+    _assert_fixel_forces_balance(asm, contacts, syn.fixels)
+
+
+def _assert_fixel_forces_balance(asm, contacts, fixels) -> None:
+    """Some contact forces >= 0 and the fixels' reported forces balance gravity exactly."""
+    from fixturing.core.verification import with_fixels
+
+    wm = with_fixels(asm, None, contacts, fixels)
+    n_c = wm.n_columns - len(fixels)
+    W = wm.W.tocsc()
+    x_fix = np.array([f.force for f in fixels]) / wm.force_scale
+    rhs = -wm.g - W[:, n_c:] @ x_fix
+    res = lp.solve(np.zeros(n_c), A_eq=W[:, :n_c], b_eq=rhs)
+    assert res.ok
+    x = np.r_[res.x, x_fix]
+    assert np.all(x >= -1e-9)
+    assert np.abs(W @ x + wm.g).max() <= 1e-7 * np.abs(wm.g).max()
+    # Without the fixels no compressive contact forces hold the tower.
+    assert not lp.solve(np.zeros(n_c), A_eq=W[:, :n_c], b_eq=-wm.g).ok
+
+
+def test_below_the_threshold_the_fixel_lp_keeps_its_form():
+    """Models with fewer regions than the threshold (every test scene) keep the LP with
+    the ``|ds| <= u`` rows: the solve record names no method."""
+    parts, asm, tol, contacts, cand = _scene(4)
+    assert len(cand.regions) < fixel_lp.SPLIT_SIMPLEX_MIN_REGIONS
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert syn.ok
+    assert all("method" not in s for s in syn.solves)

@@ -465,13 +465,14 @@ def prepare(blocks: list[Block]):
     t_an = time.perf_counter() - t0
     CPU["analysis"] = time.process_time() - c0
     between = [c for c in res.contacts if c.b >= 0]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings())
     t_cand = time.perf_counter() - t0
+    CPU["candidates"] = time.process_time() - c0
     return asm, res, between, cand, t_an, t_cand
 
 
-#: Process CPU seconds of the last analysis, synthesis and verification
+#: Process CPU seconds of the last analysis, candidates, synthesis and verification
 #: (steadier than wall time on a shared machine; HiGHS runs one thread here).
 CPU: dict = {}
 
@@ -497,7 +498,8 @@ def synthesis_row(scene, n, mode, asm, res, cand, t_an, t_cand, syn, t_verify) -
         "lp_seconds": lp_s, "verify_seconds": t_verify,
         "build_seconds": max(syn.seconds - lp_s - t_verify, 0.0),
         "synthesis_seconds": syn.seconds, "total_seconds": t_cand + syn.seconds,
-        "cpu_analysis": CPU.get("analysis"), "cpu_synthesis": CPU.get("synthesis"),
+        "cpu_analysis": CPU.get("analysis"), "cpu_candidates": CPU.get("candidates"),
+        "cpu_synthesis": CPU.get("synthesis"),
         "cpu_verify": CPU.get("verify"),
         "fixels": len(syn.fixels), "verified": bool(syn.ok), "message": syn.message,
         "statuses": sorted({s["status"] for s in syn.solves}),
@@ -606,14 +608,18 @@ def print_targets(results: list[dict]) -> None:
         cpu_robust = (r["cpu_synthesis"] / max(grav["cpu_synthesis"], 1e-12)
                       if mode == "robust" and grav else None)
         cpu_verify = r["cpu_verify"] / max(r["cpu_synthesis"] - r["cpu_verify"], 1e-12)
+        cpu_fixture = ((r["cpu_analysis"] + r["cpu_candidates"] + r["cpu_synthesis"])
+                       / max(r["cpu_analysis"], 1e-12)
+                       if mode == "gravity" and r.get("cpu_candidates") is not None else None)
         rows.append([scene, n, mode, r["analysis_seconds"], r["candidates_seconds"], r["synthesis_seconds"],
-                     r["verify_seconds"], fixture_ratio, robust_ratio, verify_ratio, cpu_robust, cpu_verify])
+                     r["verify_seconds"], fixture_ratio, robust_ratio, verify_ratio, cpu_fixture, cpu_robust,
+                     cpu_verify])
     if rows:
         emit(table("Synthesis targets (ratios in this run; targets: fixture/analyze <= 2 in gravity mode, "
                    "robust/gravity <= 3, verify/synthesis <= 0.5)",
                    ["scene", "N", "mode", "analysis s", "cand s", "synthesis s", "verify s",
-                    "fixture/analyze", "robust/gravity", "verify/synthesis", "robust/gravity CPU",
-                    "verify/synthesis CPU"], rows))
+                    "fixture/analyze", "robust/gravity", "verify/synthesis", "fixture/analyze CPU",
+                    "robust/gravity CPU", "verify/synthesis CPU"], rows))
         emit()
 
 

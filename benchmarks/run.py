@@ -427,6 +427,56 @@ def print_analysis(results: list[dict]) -> None:
         emit()
 
 
+def bench_analysis_core(sizes: list[int]) -> list[dict]:
+    """The analysis scenes on the core (``box_part``, no FreeCAD): CPU and wall s, peak memory, LPs.
+
+    One run per case, in one process, so that the CPU-second ratio between
+    sizes is measured under one load (the wall seconds follow the load of
+    the machine).
+    """
+    results = []
+    for scene, make in (("tower", lambda n: tower(n)), ("wall", wall)):
+        for n in sizes:
+            asm = build_assembly(make(n))
+            with PeakMemory() as pm:
+                c0, t0 = time.process_time(), time.perf_counter()
+                res = run_analysis(asm, Tolerances(), require_fixed=False)
+                total, cpu = time.perf_counter() - t0, time.process_time() - c0
+            force = [s for s in res.stability.solves if s["lp"].startswith("force")]
+            row = {"scene": scene, "n": n, "total": total, "cpu": cpu, "verdict": res.verdict,
+                   "contacts": len(res.contacts), "peak_rss_mb": pm.peak_mb, "rss_rise_mb": pm.delta_mb,
+                   **{k: float(res.timings.get(k, 0.0)) for k in ("broad_phase", "narrow_phase", "lp")},
+                   "force_lp": " + ".join(f"{s['lp']} {s['status']} {s['seconds']:.2f} s" for s in force),
+                   "lp_solves": [dict(s) for s in res.stability.solves]}
+            results.append(row)
+            emit(f"  core analysis {scene:5s} N={n:<5d} {total:8.2f} s, CPU {cpu:8.2f} s ({row['contacts']} "
+                 f"contacts, {row['verdict']}, peak {pm.peak_mb:.0f} MB; {row['force_lp']})")
+            del res, asm
+    return results
+
+
+def print_analysis_core(results: list[dict]) -> None:
+    headers = ["scene", "N", "total s", "CPU s", "broad s", "narrow s", "LPs s", "force LP", "contacts",
+               "verdict", "peak MB", "rise MB"]
+    rows = [[r["scene"], r["n"], r["total"], r["cpu"], r["broad_phase"], r["narrow_phase"], r["lp"],
+             r["force_lp"], r["contacts"], r["verdict"], round(r["peak_rss_mb"]), round(r["rss_rise_mb"])]
+            for r in results]
+    emit(table("Analysis on the core (no FreeCAD; one run per case, in one process)", headers, rows))
+    emit()
+    ratio_rows = []
+    for scene in sorted({r["scene"] for r in results}):
+        by_n = {r["n"]: r for r in results if r["scene"] == scene}
+        ns = sorted(by_n)
+        for a, b in zip(ns, ns[1:]):
+            ra, rb = by_n[a], by_n[b]
+            ratio_rows.append([scene, f"{b}/{a}", b / a, rb["cpu"] / max(ra["cpu"], 1e-12),
+                               rb["total"] / max(ra["total"], 1e-12), rb["lp"] / max(ra["lp"], 1e-12)])
+    if ratio_rows:
+        emit(table("Growth on the core (CPU s ratio decides under a changing load; target <= 12 for 10x parts)",
+                   ["scene", "sizes", "size ratio", "CPU", "total", "LPs"], ratio_rows))
+        emit()
+
+
 # --------------------------------------------------------------------------
 # 2. Synthesis on the core
 # --------------------------------------------------------------------------
@@ -866,9 +916,11 @@ def main(argv: list[str] | None = None) -> int:
                     help="seconds a non-gravity mode at N >= 1000 may take (estimated from the gravity run)")
     ap.add_argument("--repeat", type=int, default=3,
                     help="analysis runs per case, the fastest is reported (default 3)")
-    ap.add_argument("--only", choices=["analysis", "synthesis", "mip", "friction", "friction-synthesis"],
+    ap.add_argument("--only", choices=["analysis", "analysis-core", "synthesis", "mip", "friction",
+                                       "friction-synthesis"],
                     nargs="+", default=None,
-                    help="run only these parts (friction-synthesis: the toppling tower part of friction)")
+                    help="run only these parts (friction-synthesis: the toppling tower part of friction; "
+                         "analysis-core: the analysis scenes without FreeCAD, CPU seconds)")
     ap.add_argument("--profile", action="store_true", help="print cProfile listings of the largest cases")
     ap.add_argument("--out", default="out/bench", help="folder for the JSON results (default out/bench)")
     args = ap.parse_args(argv)
@@ -898,6 +950,12 @@ def main(argv: list[str] | None = None) -> int:
             profiles += prof
             (out / "analysis.json").write_text(json.dumps({"environment": env, "results": res}, indent=1))
             printers.append(lambda res=res: print_analysis(res))
+    if "analysis-core" in parts:
+        emit("Running the core analysis benchmark ...")
+        res = bench_analysis_core(analysis_sizes)
+        (out / "analysis_core.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
+                                                           default=str))
+        printers.append(lambda res=res: print_analysis_core(res))
     if "synthesis" in parts:
         emit("Running the synthesis benchmark ...")
         res, prof = bench_synthesis(sizes, args.profile, args.budget)

@@ -84,3 +84,27 @@ def test_scipy_backend_keeps_the_simplex(phys, monkeypatch):
     r = phys.analyse([phys.floor()] + _standing_tower(4), backend="scipy")
     assert "force-ipm" not in _lps(r)
     phys.check_equilibrium(r)
+
+
+def test_elastic_rows_certify_when_the_plain_interior_point_stops(phys, monkeypatch):
+    """When the first interior-point solve stops without an answer, the elastic LP's forces are kept."""
+    parts = [phys.floor()] + _standing_tower(8)
+    monkeypatch.setattr(stability, "FORCE_IPM_MIN_POINTS", 0)
+    real = lp.solve
+
+    def stopping(*a, presolve=True, **kw):
+        res = real(*a, presolve=presolve, **kw)
+        if not presolve:  # the plain solve: as when HiGHS reports no progress
+            return lp.LPResult(status=lp.ERROR, solver=res.solver, detail="no progress", size=res.size)
+        return res
+
+    monkeypatch.setattr(stability.lp, "solve", stopping)
+    r = phys.analyse(parts)
+    recs = [s for s in r.stability.solves if s["lp"].startswith("force")]
+    assert [s["lp"] for s in recs] == ["force-ipm", "force-ipm"]
+    assert recs[0]["status"] == lp.ERROR
+    assert recs[1]["method"].endswith("elastic rows") and recs[1]["status"] == lp.OPTIMAL
+    assert r.verdict == "neutral"
+    phys.check_equilibrium(r)
+    # Forces are per contact point of W only (the elastic columns are dropped).
+    assert len(r.stability.forces) == r.stability.wrench.n_columns

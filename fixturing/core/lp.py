@@ -261,7 +261,6 @@ def solve(
     start: np.ndarray | None = None,
     interior: bool = False,
     crossover: bool = False,
-    presolve: bool = True,
 ) -> LPResult:
     """Minimise ``c @ x (+ x @ diag(h) @ x / 2)`` subject to linear constraints and bounds.
 
@@ -302,11 +301,6 @@ def solve(
         With ``interior``: run HiGHS' crossover after the interior-point
         method, so that the point returned is a vertex (an optimal basic
         solution, few variables positive).
-    presolve : bool
-        False switches HiGHS' presolve off (highspy only).  On the force
-        LPs of tall stacks its reductions leave a model on which the
-        interior-point method stops without progress; the full model
-        solves.
 
     Returns
     -------
@@ -346,8 +340,7 @@ def solve(
     if use == "highspy":
         if highspy is None:
             raise ImportError("highspy is not installed")
-        res = _solve_highspy(problem, limit, iteration_limit, hessian_diag, start, interior, crossover,
-                             presolve)
+        res = _solve_highspy(problem, limit, iteration_limit, hessian_diag, start, interior, crossover)
     else:
         res = _solve_scipy(problem, limit, iteration_limit)
     res.seconds = time.perf_counter() - t0
@@ -395,11 +388,8 @@ class _Problem:
 
 
 def _solve_highspy(p: _Problem, time_limit, iteration_limit, hessian_diag=None,
-                   start=None, interior: bool = False, crossover: bool = False,
-                   presolve: bool = True) -> LPResult:
+                   start=None, interior: bool = False, crossover: bool = False) -> LPResult:
     h = _new_highs()
-    if not presolve:
-        h.setOptionValue("presolve", "off")
     if interior and hessian_diag is None and not p.is_mip:
         h.setOptionValue("solver", "ipm")
         h.setOptionValue("run_crossover", "on" if crossover else "off")

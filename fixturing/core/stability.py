@@ -34,14 +34,6 @@ _AXES = "XYZ"
 #: Largest number of contact points whose forces are found by least squares.
 QP_MAX_POINTS = 2000
 
-#: Frictionless models with at least this many contact point columns solve
-#: the force LP by HiGHS' interior-point method first (no presolve, no
-#: crossover).  Its cost grows about linearly with a stack's height, the
-#: dual simplex's about quadratically (every basis update runs through the
-#: chain of parts below); below this size the simplex is as fast and its
-#: answer is kept as it always was.
-FORCE_IPM_MIN_POINTS = 20000
-
 #: Kind of a free motion that moves no material (a body of revolution
 #: turning about its own axis); reported, but it does not make a verdict
 #: neutral.
@@ -276,11 +268,6 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
     # any compressive equilibrium certifies the verdict.
     qp = lp.has_qp(backend) and n <= QP_MAX_POINTS
     res = None
-    if (not interior and not wm.frictional and n >= FORCE_IPM_MIN_POINTS
-            and lp.resolve_backend(backend) == "highspy"):
-        found = _interior_force_lp(wm, tol, solves, backend)
-        if found is not None:
-            return found
     if interior and not qp:
         res = lp.solve(np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend, interior=True)
         solves.append(_stat("force-ipm", res))
@@ -307,58 +294,6 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
     if resid > tol.force_residual_factor * tol.lp_feasibility:
         return None, resid
     return c, resid
-
-
-#: Cost per movable part of the elastic columns of the interior-point force
-#: LP (see :func:`_interior_force_lp`): above the force LP's dual values,
-#: which grow with the length of a chain of supports (about one per part).
-ELASTIC_COST_PER_PART = 100.0
-
-
-def _interior_force_lp(wm: WrenchModel, tol: Tolerances, solves: list, backend=None):
-    """``(forces, residual)`` of the force LP by interior point, or None when it does not certify.
-
-    HiGHS' interior-point method without crossover.  First on the force LP
-    itself without presolve; on tall stacks it can stop without progress
-    (it builds a singular starting basis for its preconditioner).  Then on
-    the elastic LP ``min 1^T c + M 1^T (s+ + s-)``, ``W c + s+ - s- = -g``,
-    ``c, s >= 0``, with ``M = ELASTIC_COST_PER_PART`` times the movable
-    parts: its identity columns keep that basis regular, and when ``M``
-    exceeds the force LP's dual values its optimum has ``s = 0``.  Any
-    compressive equilibrium certifies stability (Farkas): a point is kept
-    when HiGHS ends optimal and the clipped forces ``c`` alone balance
-    gravity to the residual the simplex's answer must meet.  It lies inside
-    the optimal face (most points carry load), not at a vertex.  None (an
-    infeasible model, a stop, a residual too large) leaves the decision to
-    the simplex; the solve records say what was tried.  When the first
-    solve finds the LP infeasible the elastic one is not tried.
-    """
-    n = wm.n_columns
-    m = len(wm.g)
-    for elastic in (False, True):
-        if elastic:
-            eye = sp.identity(m, format="csc")
-            A = sp.hstack([wm.W, eye, -eye], format="csc")
-            big = ELASTIC_COST_PER_PART * max(len(wm.row_of_part), 1)
-            cost = np.concatenate([np.ones(n), np.full(2 * m, big)])
-            res = lp.solve(cost, A_eq=A, b_eq=-wm.g, backend=backend, interior=True)
-            method = "interior point, no crossover, elastic rows"
-        else:
-            res = lp.solve(np.ones(n), A_eq=wm.W, b_eq=-wm.g, backend=backend, interior=True,
-                           presolve=False)
-            method = "interior point, no crossover, no presolve"
-        record = {**_stat("force-ipm", res), "method": method}
-        solves.append(record)
-        if res.status in lp.NO_FEASIBLE_POINT_IF_BOUNDED:
-            return None  # the simplex proves it (the elastic rows would only spread the misfit)
-        if not (res.ok and res.status == lp.OPTIMAL):
-            continue
-        c = np.maximum(res.x[:n], 0.0)
-        resid = float(np.linalg.norm(wm.W @ c + wm.g) / max(np.linalg.norm(wm.g), 1e-300))
-        record["residual"] = resid
-        if resid <= tol.force_residual_factor * tol.lp_feasibility:
-            return c, resid
-    return None
 
 
 def _motion_lp(wm: WrenchModel, objective_g: float, l1: float, extra_rows=None):

@@ -469,7 +469,8 @@ def fixture_path(source, *, fixed: Sequence[str] = (), density: float | None = N
     from .core.budget import run_deadline
 
     # --fewest: the time limit is the whole run's (reading, analysis,
-    # candidates, LPs, MIP and verification), not each solve's alone.
+    # candidates, LPs and MIP), not each solve's alone; the answer's
+    # verification then runs to its end (synthesis._finish).
     with _limits(per_solve), run_deadline(time_limit if fewest else None):
         loaded = _load(source, fixed, density, gravity, tolerance, popts, progress, fr)
         doc_loads = document_loads(source, loaded.assembly, loaded.doc)

@@ -170,6 +170,20 @@ def run_deadline(seconds: float | None) -> Iterator[None]:
         _RUN_END.reset(token)
 
 
+@contextlib.contextmanager
+def without_deadline() -> Iterator[None]:
+    """Lift the run's deadline inside the block: every solve gets its own limit.
+
+    For the verification of an answer, which must run to its end (an answer
+    is shown only verified); its solves keep the per-solve limits in force.
+    """
+    token = _RUN_END.set(None)
+    try:
+        yield
+    finally:
+        _RUN_END.reset(token)
+
+
 def remaining() -> float | None:
     """Seconds left before the run's deadline (may be <= 0), or None without one."""
     end = _RUN_END.get()

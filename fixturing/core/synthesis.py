@@ -237,7 +237,22 @@ def _as_fewest(lp_result: SynthesisResult, note: str, solves: list[dict], reject
 def _finish(problem: FixelProblem, settings: SynthesisSettings, fixels: list[Fixel],
             solves: list[dict], t_start: float, *, lp_fixel_count: int | None = None,
             mip_gap: float = 0.0) -> SynthesisResult:
-    """Gravity-case forces of the final fixels, verification, the result."""
+    """Gravity-case forces of the final fixels, verification, the result.
+
+    These run outside the run's deadline (each solve keeps its own limit):
+    an answer is shown only verified, and a verification cut short by a
+    deadline that the MIP or a loaded machine used up would turn a found
+    fixture into a solver error.
+    """
+    with budget.without_deadline():
+        return _finish_in_time(problem, settings, fixels, solves, t_start,
+                               lp_fixel_count=lp_fixel_count, mip_gap=mip_gap)
+
+
+def _finish_in_time(problem: FixelProblem, settings: SynthesisSettings, fixels: list[Fixel],
+                    solves: list[dict], t_start: float, *, lp_fixel_count: int | None,
+                    mip_gap: float) -> SynthesisResult:
+    """:func:`_finish`'s work, with the per-solve limits in force."""
     fixels = fixel_lp.gravity_forces(problem, fixels, solves)
     # With friction: unloaded fixels that no load case needs are dropped
     # (the full set stays when the smaller one fails verification).

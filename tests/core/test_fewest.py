@@ -166,7 +166,9 @@ def test_fewest_under_a_run_deadline_gives_no_solve_more_than_the_time_left():
                          SynthesisSettings(mode="gravity", fewest=True, time_limit=120.0))
     assert syn.ok and syn.verification.ok, syn.message
     assert len(syn.fixels) <= syn.lp_fixel_count
-    limits = [s["time_limit"] for s in syn.solves if "time_limit" in s]
+    # The search shares the run's deadline; the answer's forces and its
+    # verification run to their end with their own limits.
+    limits = [s["time_limit"] for s in syn.solves if "time_limit" in s and s["lp"] != "gravity-forces"]
     assert limits and max(limits) <= limit
     mip = [s for s in syn.solves if s.get("integers")]
     # The MIP (if there was time for it) got what was left, not its own 120 s.

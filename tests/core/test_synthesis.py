@@ -157,6 +157,46 @@ def test_fewest_never_exceeds_lp_count(incline):
     assert syn.mip_gap >= 0
 
 
+def test_fewest_answer_is_verified_with_full_limits_after_the_run_deadline_is_spent(incline, monkeypatch):
+    """The MIP may use up the run's deadline (or a loaded machine may): its
+    answer is still verified, each solve with its own size-derived limit,
+    not cut to a solver error."""
+    import time as real_time
+    import types
+
+    from fixturing.core import budget, fixel_lp
+    import fixturing.core.synthesis as synthesis_module
+
+    offset = [0.0]
+    clock = types.SimpleNamespace(**{k: getattr(real_time, k) for k in dir(real_time) if not k.startswith("_")})
+    clock.perf_counter = lambda: real_time.perf_counter() + offset[0]
+    monkeypatch.setattr(budget, "time", clock)
+    real_joint = fixel_lp.fewest_joint
+
+    def joint_then_deadline_passes(*args, **kwargs):
+        answer = real_joint(*args, **kwargs)
+        offset[0] += 1000.0  # the whole run's deadline is long gone
+        return answer
+
+    monkeypatch.setattr(fixel_lp, "fewest_joint", joint_then_deadline_passes)
+    limits_seen = []
+    real_verify = synthesis_module.verify
+
+    def verify_spy(*args, **kwargs):
+        limits_seen.append(budget.solve_seconds(10, 10))
+        return real_verify(*args, **kwargs)
+
+    monkeypatch.setattr(synthesis_module, "verify", verify_spy)
+    asm, tol, contacts, cand = _setup(incline)
+    with budget.run_deadline(60.0):
+        syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust", fewest=True, time_limit=60))
+    assert offset[0] == 1000.0  # the joint MIP ran, then the deadline passed
+    assert limits_seen and min(limits_seen) == budget.derived_seconds(10, 10)
+    assert syn.ok, syn.message
+    assert syn.verification.cases_held == syn.verification.cases_total == 13
+    _check_fixels(asm, tol, contacts, cand, syn)
+
+
 def test_lying_cylinder_gets_sampled_fixels():
     R = rotation((1, 0, 0), 10)
     ramp = box_part("Ramp", (200, 200, 10), (-100, -100, -10), rotation_matrix=R, pivot=(0, 0, 0), fixed=True)

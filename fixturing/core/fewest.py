@@ -27,8 +27,8 @@ This module makes the problem easier in four ways:
    smallest groups that fall with every other part held
    (:func:`smallest_falling_groups`) give rows that are often disjoint, and
    the set cover of all plain rows (:func:`cover_bound`) is a lower bound
-   of its own: on a toppling tower of 50 boxes it proves 14 fixels where
-   the relaxation proved about one (13 in the benchmark run).
+   of its own: on a toppling tower of 50 boxes (963 regions) it proved 13
+   fixels in the benchmark run, where the relaxation proved about one.
 4. **Deadline.**  The MIP gets what is left of the time limit; when none is
    left, the heuristic's answer stands.
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -192,7 +194,6 @@ def test_joint_fewest_under_a_run_deadline_gets_only_the_time_left():
 
 
 def test_motion_cuts_hold_for_every_verified_fixture_found_by_enumeration(monkeypatch):
-    from dataclasses import replace
     from itertools import combinations
 
     from fixturing.core.motion_cuts import MotionSeparator
@@ -375,7 +376,9 @@ def test_smallest_falling_groups_give_valid_disjoint_rows_that_prove_the_optimum
     from fixturing.core.motion_cuts import MotionSeparator
 
     asm = _tower(12)
-    settings = SynthesisSettings(mode="gravity", fewest=True, time_limit=20)
+    # A generous limit: the MIP stops as soon as it proves the optimum (the
+    # assertions below need it proven, also on a slow or loaded machine).
+    settings = SynthesisSettings(mode="gravity", fewest=True, time_limit=120)
     res, between, cand, problem = _problem(asm, settings)
     assert res.verdict == "unstable"
     prob, model, start, cols = _model(problem, settings)
@@ -394,7 +397,7 @@ def test_smallest_falling_groups_give_valid_disjoint_rows_that_prove_the_optimum
     assert bound == pytest.approx(3.0)
     # Without these rows the other cuts prove less than three.
     monkeypatch.setattr(fewest, "GROUP_PARTS", 0)
-    _, _, before = _synthesised(asm, settings)
+    _, _, before = _synthesised(asm, replace(settings, time_limit=20))
     (mip_before,) = [s for s in before.solves if s.get("integers")]
     monkeypatch.setattr(fewest, "GROUP_PARTS", 16)
     # With them the MIP's bound meets a verified fixture of three fixels: the optimum.

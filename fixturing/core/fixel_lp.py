@@ -216,10 +216,18 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
             res, base, nr, sbase, ns = _solve_case(prob, g, settings, False, problem.backend,
                                                    ramp=len(problem.cases) > 1)
             if res.limited and not settings.fewest and _frictionless_fixels_suffice(prob, problem):
-                seq.solves.append(_stat(name, res))
-                name = f"{name}-frictionless"
-                prob, (res, base, nr, sbase, ns) = _frictionless_case(problem, settings, seq.fixels, g)
-                res.size["method"] = "frictionless fixel LP (the cone LP stopped at its limit)"
+                plain_prob, plain = _frictionless_case(problem, settings, seq.fixels, g,
+                                                       ramp=len(problem.cases) > 1)
+                plain[0].size["method"] = "frictionless fixel LP (the cone LP stopped at its limit)"
+                if plain[0].ok:
+                    seq.solves.append(_stat(name, res))
+                    name = f"{name}-frictionless"
+                    prob, (res, base, nr, sbase, ns) = plain_prob, plain
+                else:
+                    # A restriction of the friction model: its having no
+                    # answer proves nothing (friction may be needed), so the
+                    # failure stays the cone LP's stop at its limit.
+                    seq.solves.append(_stat(f"{name}-frictionless", plain[0]))
         seq.solves.append(_stat(name, res))
         if not res.ok:
             seq.failed_case, seq.failed_wrench, seq.failed_result = name, g, res
@@ -754,12 +762,15 @@ def _frictionless_fixels_suffice(prob: _Problem, problem: FixelProblem) -> bool:
 
 
 def _frictionless_case(problem: FixelProblem, settings: SynthesisSettings, kept: list[Fixel],
-                       g: np.ndarray):
-    """The fixel LP of one case with every contact frictionless: the problem and its answer."""
+                       g: np.ndarray, *, ramp: bool = False):
+    """The fixel LP of one case with every contact frictionless: the problem and its answer.
+
+    ``ramp`` as for the cone LP it stands in for (several load cases).
+    """
     parts = [replace(q, friction=None) for q in problem.assembly.parts]
     plain = Assembly(parts, problem.assembly.gravity, replace(problem.assembly.friction, mu=0.0))
     prob = _Problem(plain, problem.contacts, problem.candidates, kept, settings.grid_spacing)
-    return prob, _solve_case(prob, g, settings, False, problem.backend)
+    return prob, _solve_case(prob, g, settings, False, problem.backend, ramp=ramp)
 
 
 #: Fewest candidate regions for which a frictionless one-case fixel LP is

@@ -431,3 +431,51 @@ def test_cone_fixel_lp_at_its_limit_falls_back_to_the_frictionless_fixels(monkey
     fix = sum(fv.sum(0) for ct, fv in zip(check.contacts, check.contact_force_vectors()) if ct.b < 0)
     assert (floor + fix)[2] == pytest.approx(weight, rel=1e-6)
     assert abs((floor + fix)[0]) <= 1e-6 * weight and abs((floor + fix)[1]) <= 1e-6 * weight
+
+
+def test_frictionless_fallback_without_an_answer_leaves_the_cone_lps_stop_as_the_failure(monkeypatch):
+    """The frictionless fixel LP is a restriction of the friction model: when it has no
+    answer, that proves nothing.  A box on a 30 degree incline with mu = 0.5 slides
+    (tan 30 > 0.5); a fixel on its top face, pressing it onto the incline, lets
+    friction hold it, which no frictionless fixel there can.  With the cone LP
+    forced to stop at its limit, the result is that stop (no "no fixture exists", no
+    part named as unholdable), and with time the cone LP finds the fixture."""
+    from fixturing.core import budget, fixel_lp, lp
+    from fixturing.core.contacts import find_contacts
+    from fixturing.core.polyhedron import rotation
+    from fixturing.core.regions import RegionSettings, build_candidates
+    from fixturing.core.synthesis import SynthesisSettings, synthesize
+
+    if lp.resolve_backend(None) != "highspy":
+        pytest.skip("the interior-point path needs highspy")
+    R = rotation((0, 1, 0), -30)
+    ramp = box_part("Ramp", (200, 100, 10), (-100, -50, -10), rotation_matrix=R, pivot=(0, 0, 0), fixed=True)
+    box = box_part("Box", (10, 10, 10), (0, 0, 0), rotation_matrix=R, pivot=(0, 0, 0))
+    up = R @ np.array([0.0, 0.0, 1.0])
+    top = max(box.planar_faces, key=lambda f: float(f.normal @ up))
+    forbid = [f"Box.{f.name}" for f in box.planar_faces if f is not top]
+    asm = Assembly([ramp, box], friction=FrictionSettings(mu=0.5))
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings(forbid=forbid))
+    assert {cand.regions[r].face for r in range(len(cand.regions))} == {top.name}
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 0)
+    held = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert held.ok and held.verification.ok and held.fixels
+    assert all(f.face == top.name for f in held.fixels)
+    real = fixel_lp._solve_split
+
+    def stopped(*a, **k):
+        with budget.use_limits(1e-9):
+            return real(*a, **k)
+
+    monkeypatch.setattr(fixel_lp, "_solve_split", stopped)
+    calls = []
+    real_unheld = fixel_lp.unheld_parts
+    monkeypatch.setattr(fixel_lp, "unheld_parts", lambda *a, **k: calls.append(1) or real_unheld(*a, **k))
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    names = [s["lp"] for s in syn.solves]
+    assert "gravity-frictionless" in names
+    assert syn.solves[names.index("gravity-frictionless")]["status"] in lp.NO_FEASIBLE_POINT_IF_BOUNDED
+    assert not syn.ok and syn.unheld_parts == [] and not calls
+    assert "no fixture exists" not in syn.message and "time_limit" in syn.message

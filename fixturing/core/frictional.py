@@ -322,8 +322,8 @@ def no_slip_motion(assembly: Assembly, contacts: list[Contact], wm: WrenchModel,
     friction, instead of a row per cone edge; the motion is cleaned by
     least L1 like :func:`fixturing.core.stability.fall_down_motion`'s, on
     the same rows.  Both solves use HiGHS' interior-point method (any
-    optimum will do); the solve records are ``no-slip`` and
-    ``no-slip-clean``.
+    optimum will do; the first pass again with crossover when it ends
+    imprecise); the solve records are ``no-slip`` and ``no-slip-clean``.
 
     Parameters
     ----------
@@ -372,6 +372,15 @@ def no_slip_motion(assembly: Assembly, contacts: list[Contact], wm: WrenchModel,
     res = lp.solve(gg, A_eq=A_eq, b_eq=b_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
                    backend=backend, interior=True)
     solves.append(_stat("no-slip", res))
+    if not (res.ok and res.status == lp.OPTIMAL) and not res.limited:
+        # The interior-point method without crossover can end imprecise
+        # ("unknown": the 1000-box toppling tower, after 4-21 s); with
+        # crossover it ends optimal (54 s there, loaded machine), where the
+        # dual simplex had not ended at its 171 s limit.
+        res = lp.solve(gg, A_eq=A_eq, b_eq=b_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
+                       backend=backend, interior=True, crossover=True)
+        res.size["method"] = "interior point, crossover"
+        solves.append(_stat("no-slip", res))
     if not (res.ok and res.status == lp.OPTIMAL):
         return None
     best = float(res.objective)
@@ -382,6 +391,8 @@ def no_slip_motion(assembly: Assembly, contacts: list[Contact], wm: WrenchModel,
     res2 = lp.solve(np.ones(2 * nq), A_eq=A_eq, b_eq=b_eq, A_ub=A2, b_ub=b2, lb=lo, ub=hi,
                     backend=backend, interior=True)
     solves.append({**_stat("no-slip-clean", res2), "quadratic": False})
+    # Only an optimal cleaning replaces the first pass's motion (which is
+    # admissible and lowers the weight as well, just not the least L1).
     x = res2.x if (res2.ok and res2.status == lp.OPTIMAL) else res.x
     q = x[:nq] - x[nq:]
     physical = q * wm.row_scale if wm.row_scale is not None else q

@@ -153,3 +153,29 @@ def test_reports_say_no_coefficient_holds_a_tipping_tower(no_slip_first, tmp_pat
     assert "none: it tips or lifts off at any coefficient" in page
     plain = run_analysis(Assembly(parts), require_fixed=True)
     assert "min_mu_fails_at_any" not in analysis_dict(plain)
+
+
+def test_imprecise_interior_point_no_slip_solve_is_redone_with_crossover(no_slip_first, monkeypatch):
+    """The interior-point method without crossover can end "unknown" on the no-slip LP
+    (it did on the 1000-box toppling tower): the same LP is solved again with crossover
+    and the tipping motion is found all the same."""
+    from fixturing.core import lp
+
+    real = lp.solve
+    failed = []
+
+    def imprecise(c, **kw):
+        res = real(c, **kw)
+        if kw.get("interior") and not kw.get("crossover") and not failed:
+            failed.append(1)
+            return lp.LPResult(status=lp.ERROR, detail="Unknown", size=res.size)
+        return res
+
+    monkeypatch.setattr(frictional.lp, "solve", imprecise)
+    r = run_analysis(Assembly(tower(6, 12.0), friction=FrictionSettings(mu=0.5)), require_fixed=True)
+    fr = r.stability.friction
+    records = [s for s in r.stability.solves if s["lp"] == "no-slip"]
+    assert failed and [s["status"] for s in records] == [lp.ERROR, lp.OPTIMAL]
+    assert records[1]["method"] == "interior point, crossover"
+    assert r.verdict == "unstable" and fr.fails_at_any_mu and fr.min_mu_to_hold is None
+    check_failure_motion(r)

@@ -395,8 +395,25 @@ def no_slip_motion(assembly: Assembly, contacts: list[Contact], wm: WrenchModel,
     # admissible and lowers the weight as well, just not the least L1).
     x = res2.x if (res2.ok and res2.status == lp.OPTIMAL) else res.x
     q = x[:nq] - x[nq:]
+    if not _admissible_fall(wm, q, tol):
+        return None
     physical = q * wm.row_scale if wm.row_scale is not None else q
     return _split_motion(wm, physical, tol)
+
+
+def _admissible_fall(wm: WrenchModel, q: np.ndarray, tol: Tolerances) -> bool:
+    """True when ``q`` (scaled units) is a fall-down motion of the cone model itself.
+
+    The no-slip LP's rows are built from a four-edge matrix of the same
+    points; this checks its (interior-point) answer against ``wm``'s own
+    cone columns, ``W^T q >= 0`` to the solver's tolerance, and that the
+    weight is lowered, before the motion may decide the verdict.
+    """
+    if not np.all(np.isfinite(q)) or not float(wm.g @ q) > 0.0:
+        return False
+    work = wm.W.T @ q
+    slack = tol.force_residual_factor * tol.lp_feasibility * max(float(np.abs(q).max(initial=0.0)), 1.0)
+    return not work.size or float(work.min()) >= -slack * (1.0 + float(np.max(wm.point_mu, initial=0.0)))
 
 
 def interior_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None) -> np.ndarray | None:

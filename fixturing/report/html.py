@@ -299,7 +299,7 @@ def _friction_section(res: AnalysisResult) -> str:
     mm = fr.min_mu_to_hold
     words = ("stands without friction" if mm == 0 else
              "not found (see the warnings)" if mm is None and fr.min_mu_undecided else
-             "none: it tips or lifts off at any coefficient" if mm is None and fr.fails_at_any_mu else
+             "none: it falls without slipping where friction acts (at any coefficient)" if mm is None and fr.fails_at_any_mu else
              "no coefficient up to 10 holds it" if mm is None else f"{mm:.6g}")
     out += _kv_table([("smallest coefficient that holds", words)] + [
         (f"{parts[p].label} held by friction", f"at {n} contact{'s' if n != 1 else ''}")

@@ -150,7 +150,7 @@ def test_reports_say_no_coefficient_holds_a_tipping_tower(no_slip_first, tmp_pat
     assert data["min_mu_to_hold"] is None and data["min_mu_fails_at_any"] is True
     assert data["failure"] is not None
     page = write_analysis_html(tmp_path / "r.html", r, pictures=[]).read_text()
-    assert "none: it tips or lifts off at any coefficient" in page
+    assert "none: it falls without slipping where friction acts (at any coefficient)" in page
     plain = run_analysis(Assembly(parts), require_fixed=True)
     assert "min_mu_fails_at_any" not in analysis_dict(plain)
 
@@ -179,3 +179,25 @@ def test_imprecise_interior_point_no_slip_solve_is_redone_with_crossover(no_slip
     assert records[1]["method"] == "interior point, crossover"
     assert r.verdict == "unstable" and fr.fails_at_any_mu and fr.min_mu_to_hold is None
     check_failure_motion(r)
+
+
+def test_no_slip_motion_decides_only_when_the_cone_model_itself_admits_it(monkeypatch):
+    """The no-slip LP is built on a four-edge matrix of the same points; its answer
+    decides the verdict only after a check against the model's own cone columns.  On
+    the toppling tower it passes; add one support that carries the whole weight (a
+    column ``-g``, which the no-slip rows do not see) and the same motion would do
+    negative work on it: the motion is refused (None: the cone LPs decide)."""
+    from dataclasses import replace
+
+    import scipy.sparse as sp
+
+    monkeypatch.setattr(stability, "QP_MAX_POINTS", 0)
+    monkeypatch.setattr(frictional, "NO_SLIP_MIN_COLUMNS", 0)
+    parts = tower(6, 12.0)
+    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
+    r = run_analysis(asm, require_fixed=True)
+    wm, tol = r.stability.wrench, r.tolerances
+    motion = frictional.no_slip_motion(asm, r.contacts, wm, tol, [], None)
+    assert motion
+    propped = replace(wm, W=sp.hstack([wm.W, sp.csc_matrix(-wm.g[:, None])], format="csc"))
+    assert frictional.no_slip_motion(asm, r.contacts, propped, tol, [], None) is None

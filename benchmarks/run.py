@@ -753,13 +753,13 @@ def print_mip(results: list[dict]) -> None:
 FRICTION_MU = 0.5
 
 
-def bench_friction(sizes: list[int], repeat: int) -> list[dict]:
+def bench_friction(sizes: list[int], repeat: int, solve_limit: float | None = None) -> list[dict]:
     """Analysis with and without friction in the same run; gravity synthesis with friction.
 
     The tower and the wall go through FreeCAD (:func:`fixturing.api.analyze_path`),
     frictionless and with ``mu = 0.5`` alternately, the fastest of ``repeat``
     runs each.  The toppling tower is fixtured in gravity mode on the core,
-    both ways.
+    both ways, each solve limited to ``solve_limit`` seconds when given.
     """
     from fixturing import api
 
@@ -796,7 +796,7 @@ def bench_friction(sizes: list[int], repeat: int) -> list[dict]:
             emit(f"  friction analysis {scene:5s} N={n:<5d} mu=0 {t0_:7.3f} s, mu={FRICTION_MU} "
                  f"{t1_:7.3f} s, ratio {row['ratio']:.2f} ({row['verdict_frictionless']} -> "
                  f"{row['verdict_friction']})")
-    return results + bench_friction_synthesis(max(sizes))
+    return results + bench_friction_synthesis(max(sizes), solve_limit)
 
 
 def bench_friction_synthesis(n: int, solve_limit: float | None = None) -> list[dict]:
@@ -885,7 +885,8 @@ def print_friction(results: list[dict]) -> None:
                    ["scene", "N", "contacts", "cols mu=0", "cols mu>0", "total s mu=0", "total s mu>0",
                     "ratio", "LPs s mu=0", "LPs s mu>0", "verdict mu=0", "verdict mu>0"], rows))
         emit()
-    rows = [[r["mu"], r["n"], r["regions"], r["analysis_seconds"], r["candidates_seconds"],
+    rows = [[r["mu"], r["n"], r["regions"], r["analysis_seconds"],
+             "reused" if r.get("candidates_reused") else r["candidates_seconds"],
              r["synthesis_seconds"], r.get("fixel_lp_seconds"), r["verify_seconds"],
              r.get("synthesis_ratio"), r["fixels"], r["verified"]]
             for r in results if "mu" in r and "error" not in r]
@@ -910,7 +911,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mip-compare", action="store_true",
                     help="run each MIP size without the motion cuts, with them but without the smallest falling groups, and with all")
     ap.add_argument("--solve-limit", type=float, default=None,
-                    help="friction-synthesis: seconds per solve instead of the size-derived limits")
+                    help="friction synthesis (--only friction or friction-synthesis): seconds per solve instead of the size-derived limits")
     ap.add_argument("--mip-time-limit", type=float, default=None, help="MIP time limit in s (default 30, the CLI's; quick 5)")
     ap.add_argument("--budget", type=float, default=60.0,
                     help="seconds a non-gravity mode at N >= 1000 may take (estimated from the gravity run)")
@@ -970,7 +971,7 @@ def main(argv: list[str] | None = None) -> int:
         printers.append(lambda res=res: print_mip(res))
     if "friction" in parts:
         emit("Running the friction benchmark ...")
-        res = bench_friction(sizes if args.sizes or args.quick else [1000], args.repeat)
+        res = bench_friction(sizes if args.sizes or args.quick else [1000], args.repeat, args.solve_limit)
         (out / "friction.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
                                                       default=str))
         printers.append(lambda res=res: print_friction(res))

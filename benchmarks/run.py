@@ -408,23 +408,26 @@ def print_analysis(results: list[dict]) -> None:
     emit(table("Analysis through FreeCAD (document build is not part of total; peak MB = highest "
                "resident memory of the process during the run, rise MB = above its start)", headers, rows))
     emit()
-    ratio_rows = []
-    for scene in sorted({r["scene"] for r in results}):
-        by_n = {r["n"]: r for r in results if r["scene"] == scene}
-        ns = sorted(by_n)
-        for a, b in zip(ns, ns[1:]):
-            ra, rb = by_n[a], by_n[b]
-            ratio_rows.append([scene, f"{b}/{a}", b / a, rb["extraction"] / max(ra["extraction"], 1e-12),
-                               rb["read_and_face_data"] / max(ra["read_and_face_data"], 1e-12),
-                               rb["narrow_phase"] / max(ra["narrow_phase"], 1e-12),
-                               rb["broad_phase"] / max(ra["broad_phase"], 1e-12),
-                               rb["lp"] / max(ra["lp"], 1e-12), rb["total"] / max(ra["total"], 1e-12)])
+    ratio_rows = _growth_rows(results, ("extraction", "read_and_face_data", "narrow_phase", "broad_phase",
+                                        "lp", "total"))
     if ratio_rows:
         emit(table("Growth (time ratio between sizes; linear growth = size ratio; "
                    "extraction = read+faces + broad + narrow + exact)",
                    ["scene", "sizes", "size ratio", "extraction", "read+faces", "narrow", "broad", "LPs", "total"],
                    ratio_rows))
         emit()
+
+
+def _growth_rows(results: list[dict], keys: tuple[str, ...]) -> list[list]:
+    """Per scene and pair of consecutive sizes: the size ratio and each of ``keys``' time ratios."""
+    rows = []
+    for scene in sorted({r["scene"] for r in results}):
+        by_n = {r["n"]: r for r in results if r["scene"] == scene}
+        ns = sorted(by_n)
+        for a, b in zip(ns, ns[1:]):
+            rows.append([scene, f"{b}/{a}", b / a]
+                        + [by_n[b][k] / max(by_n[a][k], 1e-12) for k in keys])
+    return rows
 
 
 def bench_analysis_core(sizes: list[int]) -> list[dict]:
@@ -463,14 +466,7 @@ def print_analysis_core(results: list[dict]) -> None:
             for r in results]
     emit(table("Analysis on the core (no FreeCAD; one run per case, in one process)", headers, rows))
     emit()
-    ratio_rows = []
-    for scene in sorted({r["scene"] for r in results}):
-        by_n = {r["n"]: r for r in results if r["scene"] == scene}
-        ns = sorted(by_n)
-        for a, b in zip(ns, ns[1:]):
-            ra, rb = by_n[a], by_n[b]
-            ratio_rows.append([scene, f"{b}/{a}", b / a, rb["cpu"] / max(ra["cpu"], 1e-12),
-                               rb["total"] / max(ra["total"], 1e-12), rb["lp"] / max(ra["lp"], 1e-12)])
+    ratio_rows = _growth_rows(results, ("cpu", "total", "lp"))
     if ratio_rows:
         emit(table("Growth on the core (CPU s ratio decides under a changing load; target <= 12 for 10x parts)",
                    ["scene", "sizes", "size ratio", "CPU", "total", "LPs"], ratio_rows))

@@ -220,18 +220,24 @@ def test_centred_forces_load_every_cone_edge_and_lock_the_box(monkeypatch):
     assert point_forces(wm, x).sum(axis=0)[2] == pytest.approx(parts[1].mass * G, rel=1e-6)
 
 
-def _tower_fixel_lp():
-    """The gravity-case fixel LP of a toppling 6-box tower with mu = 0.5."""
-    from fixturing.core import fixel_lp
+def _toppling_tower_problem():
+    """The toppling 6-box tower with mu = 0.5: parts, assembly, tolerances, contacts, candidates."""
     from fixturing.core.contacts import find_contacts
     from fixturing.core.regions import RegionSettings, build_candidates
-    from fixturing.core.synthesis import SynthesisSettings
 
     parts = tower(6, 12.0)
     asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
     tol = Tolerances().resolved(asm.size)
     contacts = find_contacts(asm, tol).contacts
-    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    return parts, asm, tol, contacts, build_candidates(asm, contacts, tol.gap, RegionSettings())
+
+
+def _tower_fixel_lp():
+    """The gravity-case fixel LP of a toppling 6-box tower with mu = 0.5."""
+    from fixturing.core import fixel_lp
+    from fixturing.core.synthesis import SynthesisSettings
+
+    parts, asm, tol, contacts, cand = _toppling_tower_problem()
     settings = SynthesisSettings(mode="gravity")
     problem = fixel_lp.fixel_problem(asm, contacts, cand, tol, settings, None)
     prob = fixel_lp._Problem(asm, contacts, cand, [])
@@ -341,16 +347,10 @@ def test_verification_with_friction_counts_gravity_held_only_with_an_equilibrium
     check's own equilibrium (no second LP): the toppling 6-box tower with mu = 0.5 holds
     1 of 1 cases with its gravity fixture, whose forces balance the weight, and 0 of 1
     without fixels (no equilibrium: the case is solved and fails)."""
-    from fixturing.core.contacts import find_contacts
-    from fixturing.core.regions import RegionSettings, build_candidates
     from fixturing.core.synthesis import SynthesisSettings, synthesize
     from fixturing.core.verification import verify
 
-    parts = tower(6, 12.0)
-    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
-    tol = Tolerances().resolved(asm.size)
-    contacts = find_contacts(asm, tol).contacts
-    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    parts, asm, tol, contacts, cand = _toppling_tower_problem()
     syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
     assert syn.ok, syn.message
     g = build_friction_wrench(asm, contacts).g
@@ -367,14 +367,9 @@ def test_fixel_lp_stopped_at_its_limit_names_no_unheld_parts(monkeypatch):
     be held: no per-part search runs (one LP per part, as long again on a large model),
     no part is named, and the message gives the status."""
     from fixturing.core import budget, fixel_lp
-    from fixturing.core.contacts import find_contacts
-    from fixturing.core.regions import RegionSettings, build_candidates
     from fixturing.core.synthesis import SynthesisSettings, synthesize
 
-    asm = Assembly(tower(6, 12.0), friction=FrictionSettings(mu=0.5))
-    tol = Tolerances().resolved(asm.size)
-    contacts = find_contacts(asm, tol).contacts
-    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    _, asm, tol, contacts, cand = _toppling_tower_problem()
     calls = []
     real = fixel_lp.unheld_parts
     monkeypatch.setattr(fixel_lp, "unheld_parts", lambda *a, **k: calls.append(1) or real(*a, **k))
@@ -395,8 +390,6 @@ def test_cone_fixel_lp_at_its_limit_falls_back_to_the_frictionless_fixels(monkey
     with the cones (that checks each fixel lies on its face), every fixel carries load, and the floor's
     cone forces plus the fixel forces carry the whole weight."""
     from fixturing.core import budget, fixel_lp, lp
-    from fixturing.core.contacts import find_contacts
-    from fixturing.core.regions import RegionSettings, build_candidates
     from fixturing.core.synthesis import SynthesisSettings, synthesize
 
     if lp.resolve_backend(None) != "highspy":
@@ -409,11 +402,7 @@ def test_cone_fixel_lp_at_its_limit_falls_back_to_the_frictionless_fixels(monkey
             return real(*a, **k)
 
     monkeypatch.setattr(fixel_lp, "_solve_split", stopped)
-    parts = tower(6, 12.0)
-    asm = Assembly(parts, friction=FrictionSettings(mu=0.5))
-    tol = Tolerances().resolved(asm.size)
-    contacts = find_contacts(asm, tol).contacts
-    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    parts, asm, tol, contacts, cand = _toppling_tower_problem()
     syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
     names = [s["lp"] for s in syn.solves]
     assert "gravity" in names and "gravity-frictionless" in names

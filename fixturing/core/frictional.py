@@ -111,7 +111,7 @@ class FrictionOutcome:
         The smallest coefficient that, at every contact, still holds the
         assembly (to ``Tolerances.mu_accuracy``); 0 when it holds without friction;
         ``None`` when no coefficient up to :data:`MU_SEARCH_MAX` does (it
-        tips or lifts off) or when it was not computed.
+        tips, lifts off or slides on a part with ``Friction = 0``) or when it was not computed.
     fails_at_any_mu : bool
         A fall-down motion in which no contact slides was found
         (:func:`no_slip_motion`): no coefficient, however large, holds the

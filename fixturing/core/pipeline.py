@@ -123,7 +123,9 @@ class AnalysisResult:
         if fr.min_mu_to_hold is not None and fr.min_mu_to_hold > 0:
             bits.append(f"holds with a coefficient of friction of at least {fr.min_mu_to_hold:.4g}")
         elif fr.min_mu_to_hold is None and self.verdict == UNSTABLE and not fr.min_mu_undecided:
-            bits.append("no coefficient of friction holds it (it tips or lifts off)")
+            how = ("it tips, lifts off or slides where a part has Friction = 0"
+                   if any(q.friction == 0.0 for q in parts) else "it tips or lifts off")
+            bits.append(f"no coefficient of friction holds it ({how})")
         return "; ".join(bits)
 
     def summary(self) -> str:

@@ -133,6 +133,8 @@ def test_contact_marked_frictionless_may_slide_in_the_no_slip_motion(no_slip_fir
     assert state.state == "slides"
     assert state.direction @ (R @ np.array([-1.0, 0.0, 0.0])) > 0.95  # down the slope
     assert fr.fails_at_any_mu and fr.min_mu_to_hold is None
+    assert "no coefficient of friction holds it (it tips, lifts off or slides where a part has " \
+        "Friction = 0)" in r.summary()
     check_failure_motion(r)
 
 

@@ -487,30 +487,35 @@ def _ccw(piece: Polygon) -> tuple[Polygon, np.ndarray]:
     """A convex piece oriented counter-clockwise, and its ring without the closing point.
 
     The same polygon as ``orient(piece, 1.0)`` (a reversed ring keeps its
-    first point), decided by one shoelace sum instead of shapely's Python loop.
+    first point), decided by one shoelace sum instead of shapely's Python
+    loop.  A reversed piece without holes is built by one ``shapely.polygons``
+    call (the same GEOS polygon as the ``Polygon`` constructor builds).
     """
     full = np.asarray(piece.exterior.coords)
     x, y = full[:, 0], full[:, 1]
     if float(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1])) < 0:
         full = full[::-1]
-        piece = Polygon(full, [ring.coords for ring in piece.interiors])
+        holes = piece.interiors
+        piece = (Polygon(full, [ring.coords for ring in holes]) if len(holes)
+                 else shapely.polygons(full))
     return piece, full[:-1]
 
 
 def _halfplanes(ring: np.ndarray) -> np.ndarray:
-    """``(a_s, a_t, b)`` rows for a counter-clockwise convex ring."""
-    rows = []
-    k = len(ring)
-    for i in range(k):
-        p, q = ring[i], ring[(i + 1) % k]
-        e = q - p
-        n = np.array([e[1], -e[0]])  # outward for counter-clockwise
-        ln = np.linalg.norm(n)
-        if ln < 1e-12:
-            continue
-        n = n / ln
-        rows.append([n[0], n[1], float(n @ p)])
-    return np.array(rows)
+    """``(a_s, a_t, b)`` rows for a counter-clockwise convex ring.
+
+    All edges at once; the norms and products are batched 2-vector matrix
+    products, which round exactly as one ``np.linalg.norm`` and one ``@``
+    per edge do (the same rows bit for bit).
+    """
+    ring = np.asarray(ring, dtype=float)
+    e = np.roll(ring, -1, axis=0) - ring
+    n = np.column_stack((e[:, 1], -e[:, 0]))  # outward for counter-clockwise
+    ln = np.sqrt((n[:, None, :] @ n[:, :, None])[:, 0, 0])
+    keep = ~(ln < 1e-12)
+    n, p = n[keep] / ln[keep, None], ring[keep]
+    b = (n[:, None, :] @ p[:, :, None])[:, 0, 0]
+    return np.column_stack((n, b)) if len(n) else np.array([])
 
 
 def build_candidates(
@@ -653,18 +658,28 @@ def _face_regions(assembly: Assembly, i: int, face: PlanarFace, contacts: list[C
         return [], [], {key: "no open, reachable area left" + (
             f" after shrinking by the tip radius {settings.tip_radius:g} mm"
             if settings.tip_radius > 0 else "")}
-    out = []
+    pieces, rings = [], []
     for piece in convex_pieces(open_poly, tol.convexity):
         piece, ring = _ccw(piece)
-        if len(ring) < 3 or piece.area <= gap * gap:
+        if len(ring) >= 3:
+            pieces.append(piece)
+            rings.append(ring)
+    if not pieces:
+        return [], [], {}
+    # Areas and centroids of all pieces by one GEOS call each (the same values).
+    areas = shapely.area(pieces)
+    centroids = shapely.centroid(pieces)
+    cents = np.column_stack((shapely.get_x(centroids), shapely.get_y(centroids)))
+    origins = face.to_global(cents)
+    out = []
+    for ring, area, c2, origin in zip(rings, areas, cents, origins):
+        if area <= gap * gap:
             continue
-        c2 = np.asarray(piece.centroid.coords)[0]
-        origin = face.to_global(c2[None])[0]
         ring = ring - c2
         out.append(Region(
-            part=i, face=face.name, origin=origin, normal=-face.normal,
+            part=i, face=face.name, origin=origin.copy(), normal=-face.normal,
             e1=face.e1, e2=face.e2, polygon=ring, halfplanes=_halfplanes(ring),
-            area=float(piece.area),
+            area=float(area),
         ))
     return out, [], {}
 

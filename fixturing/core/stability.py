@@ -12,16 +12,18 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 
-from . import lp
+from . import lp, sweep
 from .errors import SolverError
 from .model import Assembly, Contact
 from .tolerance import Tolerances
 from .geometry import plane_axes
+from .sweep import part_heights
 from .warmlp import SharedMatrixLP
 from .wrench import WrenchModel, build_wrench
 
@@ -213,7 +215,12 @@ def analyze(
     wm = wrench if wrench is not None else build_wrench(assembly, contacts)
     solves: list[dict] = []
     given = _given_forces(wm, forces, tol)
-    forces, residual = given if given is not None else equilibrium_forces(wm, tol, solves, backend)
+    if given is None:
+        coms = np.array([p.com for p in assembly.parts], dtype=float).reshape(-1, 3)
+        given = equilibrium_forces(wm, tol, solves, backend,
+                                   heights=part_heights(wm, coms, assembly.gravity),
+                                   up=-assembly.gravity / (np.linalg.norm(assembly.gravity) or 1.0))
+    forces, residual = given
     if forces is None:
         motion, _ = fall_down_motion(wm, tol, solves, backend)
         if not motion:
@@ -247,20 +254,35 @@ def _given_forces(wm: WrenchModel, forces: np.ndarray | None, tol: Tolerances):
 
 
 def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=None,
-                       *, interior: bool = False):
+                       *, interior: bool = False, heights: np.ndarray | None = None,
+                       up: np.ndarray | None = None):
     """Force formulation; returns scaled forces and the relative residual.
 
     Returns ``(None, nan)`` when no compressive equilibrium exists.
     ``interior`` solves the LP (large models) by HiGHS' interior-point
     method first: on the friction-cone matrices of large stacks it decides
     several times faster than the simplex, infeasible ones above all.  The
-    simplex runs when it does not decide.
+    simplex runs when it does not decide.  With ``heights`` and ``up``
+    (frictionless, from :data:`fixturing.core.sweep.SWEEP_MIN_COLUMNS`
+    columns on) the statics sweep (:func:`fixturing.core.sweep.sweep_forces`)
+    tries first, in linear time: its forces are a compressive equilibrium
+    checked to the residual accepted here; when it gives up, the LP decides.
     """
     n = wm.n_columns
     if not len(wm.g):
         return np.zeros(n), 0.0
     if n == 0:
         return None, float("nan")
+    if heights is not None and up is not None and not wm.frictional and n >= sweep.SWEEP_MIN_COLUMNS:
+        t0 = time.perf_counter()
+        sw = sweep.sweep_forces(wm, heights, up, tol)
+        solves.append({"lp": "force-sweep", "status": "balanced" if sw.forces is not None else "gave up",
+                       "solver": "statics sweep (NNLS per part)", "seconds": time.perf_counter() - t0,
+                       "iterations": sw.parts, "variables": n, "rows": wm.W.shape[0],
+                       "nonzeros": int(wm.W.nnz), "widened": sw.widened,
+                       "residual": sw.residual if np.isfinite(sw.residual) else None})
+        if sw.forces is not None:
+            return sw.forces, sw.residual
     # Least-squares forces: of the statically indeterminate distributions the
     # one with the smallest norm (even on a symmetric support), not a vertex
     # of the force polytope.  The QP costs about twice the LP, so large

@@ -1,0 +1,176 @@
+"""A statics sweep: contact forces part by part, from the top of the assembly down.
+
+The force LP (``W c = -g``, ``c >= 0``) of a large stack costs far more than
+linear time in the simplex.  For the common case, parts resting on parts
+below, a compressive equilibrium can be built one part at a time instead:
+
+1. visit the movable parts from the highest to the lowest along gravity;
+2. the columns between the part and parts already visited have their forces
+   fixed (they were solved when the other part was visited); they load the
+   part like its weight does;
+3. the part's other columns (to parts not yet visited, to fixed parts and to
+   fixels) get non-negative forces from a six-row non-negative least-squares
+   problem so that the part's six rows balance: first only the columns that
+   push the part up (its supports), then, if those cannot balance it, all of
+   them;
+4. if every part balances, the whole vector satisfies ``W c + g = 0`` (checked
+   at the end, as the LP's answer is) with ``c >= 0``.
+
+Any compressive equilibrium certifies the verdict exactly as the LP's
+forces do (Wolter and Trinkle's force formulation: by Farkas' lemma no
+energy-lowering motion exists iff such forces exist); the sweep's forces
+are another equilibrium than the LP's ``min sum c`` vertex.  When a part cannot be balanced (an arch, a lean, a
+part that pushes on one not yet visited in a way it cannot pass on) the
+sweep gives up and the caller solves the LP: the sweep never decides that
+an assembly falls.  The cost is one tiny problem per part, linear in the
+number of parts and contact points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import nnls
+
+from .tolerance import Tolerances
+from .wrench import WrenchModel
+
+#: The force LP gives way to the sweep from this many contact columns on (a
+#: 1000-box tower has 4 000, a 1000-brick wall about 11 600); smaller models
+#: keep the LP's (or least-squares QP's) forces bit for bit.
+SWEEP_MIN_COLUMNS = 20_000
+
+
+@dataclass
+class SweepResult:
+    """Outcome of :func:`sweep_forces`.
+
+    Attributes
+    ----------
+    forces : (n_columns,) array or None
+        Scaled compressive forces balancing gravity, or None when the sweep
+        gave up (then the LP decides).
+    residual : float
+        Relative residual ``|W c + g| / |g|`` (nan when it gave up).
+    parts : int
+        Parts balanced before it finished or gave up.
+    widened : int
+        Parts that needed more than their supports (step 3's second try).
+    failed_part : int or None
+        The movable part (assembly index) it could not balance.
+    """
+
+    forces: np.ndarray | None
+    residual: float
+    parts: int
+    widened: int
+    failed_part: int | None = None
+
+
+def part_heights(wm: WrenchModel, coms: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+    """Height against gravity of each movable part's centre of mass, in row order.
+
+    Parameters
+    ----------
+    wm : WrenchModel
+    coms : (n_parts, 3) array
+        Centres of mass of all parts of the assembly.
+    gravity : (3,) array
+
+    Returns
+    -------
+    (n_movable,) array
+    """
+    g = np.asarray(gravity, dtype=float)
+    up = -g / (np.linalg.norm(g) or 1.0)
+    return np.asarray(coms, dtype=float)[np.asarray(wm.movable, dtype=int)].reshape(-1, 3) @ up
+
+
+def _part_blocks(wm: WrenchModel):
+    """For every movable part (row block): its columns and their six entries on its rows.
+
+    Returns ``(start, cols, vals)``: block ``k``'s columns are
+    ``cols[start[k]:start[k + 1]]`` with the entries ``vals[...]`` (rows of 6).
+    """
+    W = wm.W.tocsc()
+    W.sum_duplicates()
+    nb = len(wm.movable)
+    counts = np.diff(W.indptr)
+    col = np.repeat(np.arange(W.shape[1]), counts)
+    block = W.indices // 6
+    key = block.astype(np.int64) * W.shape[1] + col
+    uniq, inv = np.unique(key, return_inverse=True)  # sorted by block, then column
+    vals = np.zeros((len(uniq), 6))
+    vals[inv, W.indices % 6] = W.data
+    ublock = uniq // W.shape[1]
+    start = np.searchsorted(ublock, np.arange(nb + 1))
+    return start, (uniq % W.shape[1]).astype(int), vals
+
+
+def sweep_forces(wm: WrenchModel, heights: np.ndarray, up: np.ndarray, tol: Tolerances) -> SweepResult:
+    """Compressive forces by the statics sweep (see the module text).
+
+    Parameters
+    ----------
+    wm : WrenchModel
+        Frictionless (one column per contact point).
+    heights : (n_movable,) array
+        Height of each movable part in row order (:func:`part_heights`).
+    up : (3,) array
+        Unit vector against gravity.
+    tol : Tolerances
+        A part counts as balanced when its residual is at most its share
+        ``lp_feasibility * |g| / sqrt(n_movable)`` of the residual the
+        verification accepts; the whole vector is then checked against the
+        force LP's own acceptance (``force_residual_factor * lp_feasibility``).
+
+    Returns
+    -------
+    SweepResult
+    """
+    n = wm.n_columns
+    nb = len(wm.movable)
+    g = wm.g
+    gnorm = max(float(np.linalg.norm(g)), 1e-300)
+    part_tol = tol.lp_feasibility * gnorm / np.sqrt(max(nb, 1))
+    start, cols, vals = _part_blocks(wm)
+    c = np.full(n, np.nan)
+    order = np.argsort(-np.asarray(heights, dtype=float), kind="stable")
+    up = np.asarray(up, dtype=float)
+    widened = 0
+    for done, k in enumerate(order):
+        s, e = start[k], start[k + 1]
+        J = cols[s:e]
+        V = vals[s:e]
+        cj = c[J]
+        known = ~np.isnan(cj)
+        rhs = -g[6 * k:6 * k + 6]
+        if known.any():
+            rhs = rhs - V[known].T @ cj[known]
+        free = ~known
+        F = V[free]
+        if not len(F):
+            if np.linalg.norm(rhs) <= part_tol:
+                continue
+            return SweepResult(None, float("nan"), int(done), widened, int(wm.movable[k]))
+        fn = np.linalg.norm(F[:, :3], axis=1)
+        lift = (F[:, :3] @ up) > tol.unit_zero * np.maximum(fn, 1e-300)
+        x = None
+        if lift.any() and not lift.all():
+            xs, r = nnls(F[lift].T, rhs)
+            if r <= part_tol:
+                x = np.zeros(len(F))
+                x[lift] = xs
+        if x is None:
+            x, r = nnls(F.T, rhs)
+            if r > part_tol:
+                return SweepResult(None, float("nan"), int(done), widened, int(wm.movable[k]))
+            widened += int(lift.any() and not lift.all())
+        c[J[free]] = x
+    c = np.nan_to_num(c, nan=0.0)  # columns on no movable part's rows (none in practice)
+    c = np.maximum(c, 0.0)
+    resid = float(np.linalg.norm(wm.W @ c + g) / gnorm)
+    if resid > tol.force_residual_factor * tol.lp_feasibility:
+        return SweepResult(None, resid, nb, widened, None)
+    return SweepResult(c, resid, nb, widened, None)

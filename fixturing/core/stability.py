@@ -36,6 +36,10 @@ _AXES = "XYZ"
 #: Largest number of contact points whose forces are found by least squares.
 QP_MAX_POINTS = 2000
 
+#: The level certificate's residual must stay below this share of the
+#: non-level motion LP's threshold (:func:`_level_certificate`).
+CERTIFICATE_SHARE = 0.1
+
 #: Kind of a free motion that moves no material (a body of revolution
 #: turning about its own axis); reported, but it does not make a verdict
 #: neutral.
@@ -490,8 +494,77 @@ def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: 
     maximises a random combination (both signs) of the non-level parts of
     ``q``: each part's vertical velocity and its rotation about the two
     horizontal axes.  The test does not depend on the world axes.
+
+    The answer "all level" is first sought by its certificate
+    (:func:`_level_certificate`, two force-like LPs on ``W``, a few times
+    cheaper on large stacks); only when that does not certify does the
+    motion LP above decide.  The certificate bounds that LP's optimum, so
+    the answer is the same.
     """
+    tol = tol or Tolerances()
+    if _level_certificate(wm, down, backend, solves, tol):
+        return False
     return nonlevel_motion(wm, down, backend, solves, tol) is not None
+
+
+def _nonlevel_functional(wm: WrenchModel, down: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(P^T t, t)``: the random non-level functional of :func:`nonlevel_motion` on ``q``."""
+    nq = len(wm.g)
+    down = down / max(np.linalg.norm(down), 1e-300)
+    h1, h2 = plane_axes(down)
+    rows, cols, vals = [], [], []
+    r = 0
+    for p, r0 in wm.row_of_part.items():
+        for vec, off in ((down, 0), (h1, 3), (h2, 3)):
+            for k in range(3):
+                rows.append(r); cols.append(r0 + off + k); vals.append(vec[k])
+            r += 1
+    P = sp.csr_matrix((vals, (rows, cols)), shape=(r, nq))
+    rng = np.random.default_rng(2024)
+    t = rng.normal(size=r)
+    return np.asarray(P.T @ t, dtype=float), t
+
+
+def _level_certificate(wm: WrenchModel, down: np.ndarray, backend, solves: list | None,
+                       tol: Tolerances) -> bool:
+    """True when a dual certificate shows that :func:`nonlevel_motion` finds no motion.
+
+    That LP maximises ``s a^T q`` (``a = P^T t``, both signs ``s``) over
+    ``W^T q >= 0``, ``g^T q = 0``, the spin rows ``e^T q = 0`` and
+    ``|q| <= 1``.  If ``W c + l g + S m = -s a + e`` with ``c >= 0`` (``l``,
+    ``m`` free; ``S`` the spin rows' columns), then on that set
+    ``s a^T q = -c^T W^T q + e^T q <= |e|_1``.  So when both signs have
+    such a point with ``|e|_1`` well below the LP's threshold
+    (``tol.zero_work * |t|_1``), its optimum is below it too: it would
+    answer None.  The points come from one warm-started LP (least total
+    force) for both right-hand sides; ``e`` is recomputed here from the
+    clipped point.  False means only "not certified".
+    """
+    nq = len(wm.g)
+    if nq == 0 or wm.n_columns == 0:
+        return False
+    a, t = _nonlevel_functional(wm, down)
+    extra = [wm.g]
+    for p, axes in wm.spin_axes.items():
+        r0 = wm.row_of_part[p] + 3
+        for axis in axes:
+            col = np.zeros(nq)
+            col[r0:r0 + 3] = axis
+            extra.append(col)
+    E = sp.csc_matrix(np.array(extra).T)
+    A = sp.hstack([wm.W, E, -E], format="csc")
+    limit = CERTIFICATE_SHARE * tol.zero_work * np.abs(t).sum()
+    model = SharedMatrixLP(np.ones(A.shape[1]), A_eq=A, backend=backend)
+    for sign in (1.0, -1.0):
+        res = model.solve(-sign * a)
+        if solves is not None:
+            solves.append(_stat("level-certificate", res))
+        if not res.ok or res.x is None:
+            return False
+        x = np.maximum(np.asarray(res.x, dtype=float), 0.0)
+        if not np.abs(A @ x + sign * a).sum() <= limit:
+            return False
+    return True
 
 
 def nonlevel_motion(wm: WrenchModel, down: np.ndarray, backend=None, solves: list | None = None,
@@ -507,20 +580,8 @@ def nonlevel_motion(wm: WrenchModel, down: np.ndarray, backend=None, solves: lis
     nq = len(wm.g)
     if nq == 0:
         return None
-    down = down / max(np.linalg.norm(down), 1e-300)
-    h1, h2 = plane_axes(down)
-    rows, cols, vals = [], [], []
-    r = 0
-    for p, r0 in wm.row_of_part.items():
-        for vec, off in ((down, 0), (h1, 3), (h2, 3)):
-            for k in range(3):
-                rows.append(r); cols.append(r0 + off + k); vals.append(vec[k])
-            r += 1
-    P = sp.csr_matrix((vals, (rows, cols)), shape=(r, nq))
-    rng = np.random.default_rng(2024)
-    t = rng.normal(size=r)
+    cost, t = _nonlevel_functional(wm, down)
     A, b = _zero_work_cone(wm)
-    cost = np.asarray(P.T @ t, dtype=float)
     # One model for both signs: the second starts from the first's optimum
     # (a vertex of the same cone, so primal feasible).
     model = SharedMatrixLP(-cost, A_eq=sp.csr_matrix((0, nq)), A_ub=A, b_ub=b, lb=-np.ones(nq),
@@ -562,13 +623,14 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
             rows = np.vstack([rows, np.hstack([np.zeros((len(axes), 3)), axes])])
         rows_of[p] = rows
     svds = _batched_svd(rows_of)
+    bases = {}
+    for p, (s, vt) in svds.items():
+        bases[p] = vt[int(np.sum(s > tol.rank * max(s.max(), 1.0))):]
+    words = _words_for_bases(bases, wm, tol)
+    away = _move_away(blocks, normal_blocks, bases, wm, tol)
     for p, r0 in wm.row_of_part.items():
-        M = blocks[p]
         g = wm.g[r0:r0 + 6]
-        s, vt = svds[p]
-        rank = int(np.sum(s > tol.rank * max(s.max(), 1.0)))
-        basis = vt[rank:]
-        out.extend(_words_for_basis(p, basis, wm, tol))
+        out.extend(words.get(p, []))
         if p in wm.spin_axes and len(wm.spin_axes[p]) == 3:
             out.append(FreeMotion(p, OWN_AXIS, np.zeros(3), "turn about its centre (a ball)"))
         elif p in wm.spin_axes:
@@ -576,27 +638,86 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
             down = g[:3] / max(np.linalg.norm(g[:3]), 1e-300)
             verb = "spin" if abs(axis @ down) > 1 - tol.same_axis else "roll"
             out.append(FreeMotion(p, OWN_AXIS, axis, f"{verb} about {_axis_word(axis, tol)} (its own axis)"))
-        # One-sided freedoms: along the axes and along the part's own
-        # contact normals (moving straight off a wall, in any frame).
-        Mn = M if normal_blocks is None else normal_blocks[p]
-        cands = np.vstack([np.eye(3), -np.eye(3)]
-                          + ([Mn[:, :3] / np.maximum(np.linalg.norm(Mn[:, :3], axis=1, keepdims=True),
-                                                     1e-300)] if len(M) else []))
-        cands = cands[_first_of_rows(np.round(cands, 6))]
-        sep = M[:, :3] @ cands.T if len(M) else np.zeros((0, len(cands)))  # (points, candidates)
-        z = tol.unit_zero
-        ok = (np.abs(g[:3] @ cands.T) <= z) & np.all(sep >= -z, axis=0) & np.any(sep > z, axis=0)
-        if len(basis):
-            ok &= np.linalg.norm(basis[:, :3] @ cands.T, axis=0) <= tol.axis_word_cos  # not a two-sided slide
-        found: list[np.ndarray] = []
-        for d in cands[ok]:
-            if any(float(d @ f) > 1 - tol.same_axis for f in found):
-                continue
-            found.append(d)
-            k = int(np.argmax(np.abs(d)))
-            word = (("+" if d[k] > 0 else "-") + _AXES[k]) if abs(d[k]) > tol.axis_word_cos \
-                else _axis_word(d, tol)
-            out.append(FreeMotion(p, "move-away", d.copy(), f"move away along {word}"))
+        out.extend(away.get(p, []))
+    return out
+
+
+def _move_away(blocks: dict, normal_blocks: dict | None, bases: dict, wm: WrenchModel,
+               tol: Tolerances) -> dict:
+    """Per part, the "move away along" phrases of its one-sided freedoms (others held).
+
+    The candidates are the six axis directions and the part's own contact
+    normals (moving straight off a wall, in any frame), without repeats
+    (rounded to 1e-6).  A candidate is a freedom when it does no work
+    against gravity, opens or keeps every contact point of the part and
+    opens at least one, and is not mostly a two-sided slide (its
+    projection on the part's bilateral freedoms).  All parts' candidates
+    and point products are evaluated in one pass; the phrases, greedily
+    without near-repeats, per part.
+    """
+    parts = list(wm.row_of_part)
+    if not parts:
+        return {}
+    z = tol.unit_zero
+    n_pts = np.array([len(blocks[p]) for p in parts], dtype=np.int64)
+    M_all = np.concatenate([blocks[p] for p in parts]) if n_pts.sum() else np.zeros((0, 6))
+    Mn_all = M_all if normal_blocks is None else (
+        np.concatenate([normal_blocks[p] for p in parts]) if n_pts.sum() else np.zeros((0, 6)))
+    nrm = Mn_all[:, :3] / np.maximum(np.linalg.norm(Mn_all[:, :3], axis=1, keepdims=True), 1e-300)
+    # Candidate rows part by part: +X, +Y, +Z, -X, -Y, -Z, then the part's normals.
+    n_cand = 6 + n_pts
+    c_start = np.concatenate([[0], np.cumsum(n_cand)[:-1]])
+    p_start = np.concatenate([[0], np.cumsum(n_pts)[:-1]])
+    owner = np.repeat(np.arange(len(parts)), n_cand)
+    local = np.arange(len(owner)) - c_start[owner]
+    axes6 = np.vstack([np.eye(3), -np.eye(3)])
+    cands = np.empty((len(owner), 3))
+    is_axis = local < 6
+    cands[is_axis] = axes6[local[is_axis]]
+    cands[~is_axis] = nrm[p_start[owner[~is_axis]] + local[~is_axis] - 6]
+    # First occurrence of each rounded row within its part (0.0 and -0.0 alike).
+    key = np.round(cands, 6) + 0.0
+    order = np.lexsort((key[:, 2], key[:, 1], key[:, 0], owner))
+    ks, os_ = key[order], owner[order]
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = (os_[1:] != os_[:-1]) | np.any(ks[1:] != ks[:-1], axis=1)
+    keep = np.sort(order[first])
+    cands, owner = cands[keep], owner[keep]
+    # Gravity's work, and every contact point's opening speed, per candidate.
+    G = np.array([wm.g[wm.row_of_part[p]:wm.row_of_part[p] + 3] for p in parts])
+    ok = np.abs(np.einsum("ij,ij->i", G[owner], cands)) <= z
+    ok &= n_pts[owner] > 0
+    cnt = n_pts[owner]
+    pair_c = np.repeat(np.arange(len(owner)), cnt)
+    pair_start = np.concatenate([[0], np.cumsum(cnt)[:-1]])
+    pair_p = p_start[owner][pair_c] + np.arange(len(pair_c)) - pair_start[pair_c]
+    sep = np.einsum("ij,ij->i", M_all[pair_p, :3], cands[pair_c])
+    closes = np.zeros(len(owner), dtype=bool)
+    opens = np.zeros(len(owner), dtype=bool)
+    np.logical_or.at(closes, pair_c, sep < -z)
+    np.logical_or.at(opens, pair_c, sep > z)
+    ok &= ~closes & opens
+    # Not a two-sided slide: |B c| small, B the translational part of the basis.
+    H = np.zeros((len(parts), 3, 3))
+    has_basis = np.zeros(len(parts), dtype=bool)
+    for k, p in enumerate(parts):
+        b = bases[p]
+        if len(b):
+            H[k] = b[:, :3].T @ b[:, :3]
+            has_basis[k] = True
+    proj = np.sqrt(np.maximum(np.einsum("ij,ijk,ik->i", cands, H[owner], cands), 0.0))
+    ok &= ~has_basis[owner] | (proj <= tol.axis_word_cos)
+    out: dict = {}
+    for j in np.flatnonzero(ok):
+        p = parts[owner[j]]
+        found = out.setdefault(p, [])
+        d = cands[j]
+        if any(float(d @ f.direction) > 1 - tol.same_axis for f in found):
+            continue
+        k = int(np.argmax(np.abs(d)))
+        word = (("+" if d[k] > 0 else "-") + _AXES[k]) if abs(d[k]) > tol.axis_word_cos \
+            else _axis_word(d, tol)
+        found.append(FreeMotion(p, "move-away", d.copy(), f"move away along {word}"))
     return out
 
 
@@ -635,52 +756,54 @@ def _part_blocks(wm: WrenchModel) -> tuple[dict, dict | None]:
     return blocks, normal
 
 
-def _first_of_rows(a: np.ndarray) -> np.ndarray:
-    """Indices of the first occurrence of each distinct row of ``a``, in order.
+def _batched_svd(mats: dict, full_matrices: bool = True) -> dict:
+    """``(s, vt)`` of ``np.linalg.svd(m, full_matrices=...)`` for every matrix, same-shaped ones stacked.
 
-    The same as ``np.sort(np.unique(a, axis=0, return_index=True)[1])`` (0.0
-    and -0.0 are equal), for the few rows of one part without its overhead.
+    NumPy's SVD runs LAPACK on each matrix of a stack as on a single
+    matrix, so the numbers are the same as one call per matrix.
     """
-    seen: dict = {}
-    for i, r in enumerate(map(tuple, a.tolist())):
-        seen.setdefault(r, i)
-    return np.fromiter(seen.values(), dtype=int, count=len(seen))
-
-
-def _batched_svd(mats: dict) -> dict:
-    """``(s, vt)`` of ``np.linalg.svd(m, full_matrices=True)`` for every matrix, same-shaped ones stacked."""
     groups: dict = {}
     for key, m in mats.items():
         groups.setdefault(m.shape, []).append(key)
     out = {}
     for keys in groups.values():
-        _, s, vt = np.linalg.svd(np.stack([mats[k] for k in keys]), full_matrices=True)
+        _, s, vt = np.linalg.svd(np.stack([mats[k] for k in keys]), full_matrices=full_matrices)
         for j, k in enumerate(keys):
             out[k] = (s[j], vt[j])
     return out
 
 
-def _words_for_basis(p: int, basis: np.ndarray, wm: WrenchModel, tol: Tolerances) -> list[FreeMotion]:
-    if not len(basis):
-        return []
-    out = []
-    # Pure translations: combinations of the basis with no rotational part.
-    _, s, vt = np.linalg.svd(basis[:, 3:].T, full_matrices=True)
-    coef = vt[int(np.sum(s > tol.rank)):]
-    pure = coef @ basis
-    tdirs = _clean_axes(pure[:, :3], tol) if len(pure) else []
-    for d in tdirs:
-        out.append(FreeMotion(p, "slide", d, f"slide along {_axis_word(d, tol)}"))
-    # Rotations: what remains after the pure translations.
-    n_rot = len(basis) - len(tdirs)
-    if n_rot > 0:
-        _, _, vt3 = np.linalg.svd(basis[:, 3:], full_matrices=False)
-        down = wm.g[wm.row_of_part[p]:wm.row_of_part[p] + 3]
-        down = down / max(np.linalg.norm(down), 1e-300)
-        for k in range(min(n_rot, 3)):
-            axis = _snap(vt3[k], tol)
-            verb = "spin" if abs(axis @ down) > 1 - tol.same_axis else "roll"
-            out.append(FreeMotion(p, verb, axis, f"{verb} about {_axis_word(axis, tol)}"))
+def _words_for_bases(bases: dict, wm: WrenchModel, tol: Tolerances) -> dict:
+    """Per part, the slide/spin/roll phrases of its bilateral freedoms (``bases``: part -> null-space basis).
+
+    Pure translations are the combinations of the basis with no rotational
+    part; the rotations are what remains.  The SVDs of all parts are
+    stacked (:func:`_batched_svd`); the rest is per part.
+    """
+    bases = {p: b for p, b in bases.items() if len(b)}
+    trans = _batched_svd({p: b[:, 3:].T for p, b in bases.items()})
+    pure = {}
+    for p, b in bases.items():
+        s, vt = trans[p]
+        pure[p] = vt[int(np.sum(s > tol.rank)):] @ b
+    spans = _batched_svd({p: q[:, :3] for p, q in pure.items() if len(q)}, full_matrices=False)
+    tdirs = {p: (_clean_axes(pure[p][:, :3], tol, spans[p]) if p in spans else []) for p in bases}
+    rot = _batched_svd({p: b[:, 3:] for p, b in bases.items() if len(b) > len(tdirs[p])},
+                       full_matrices=False)
+    out: dict = {}
+    for p, basis in bases.items():
+        words = out.setdefault(p, [])
+        for d in tdirs[p]:
+            words.append(FreeMotion(p, "slide", d, f"slide along {_axis_word(d, tol)}"))
+        n_rot = len(basis) - len(tdirs[p])
+        if n_rot > 0:
+            vt3 = rot[p][1]
+            down = wm.g[wm.row_of_part[p]:wm.row_of_part[p] + 3]
+            down = down / max(np.linalg.norm(down), 1e-300)
+            for k in range(min(n_rot, 3)):
+                axis = _snap(vt3[k], tol)
+                verb = "spin" if abs(axis @ down) > 1 - tol.same_axis else "roll"
+                words.append(FreeMotion(p, verb, axis, f"{verb} about {_axis_word(axis, tol)}"))
     return out
 
 
@@ -692,9 +815,12 @@ def _snap(v: np.ndarray, tol: Tolerances) -> np.ndarray:
     return v * (1.0 if v[k] > 0 else -1.0)
 
 
-def _clean_axes(dirs: np.ndarray, tol: Tolerances) -> list[np.ndarray]:
-    """An orthonormal basis of span(dirs), aligned with X, Y, Z where possible."""
-    _, s, vt = np.linalg.svd(dirs, full_matrices=False)
+def _clean_axes(dirs: np.ndarray, tol: Tolerances, svd: tuple | None = None) -> list[np.ndarray]:
+    """An orthonormal basis of span(dirs), aligned with X, Y, Z where possible.
+
+    ``svd``: ``(s, vt)`` of ``np.linalg.svd(dirs, full_matrices=False)`` when the caller has it.
+    """
+    s, vt = svd if svd is not None else np.linalg.svd(dirs, full_matrices=False)[1:]
     span = vt[s > tol.rank]
     out: list[np.ndarray] = []
     for k in range(3):

@@ -407,3 +407,41 @@ def test_smallest_falling_groups_give_valid_disjoint_rows_that_prove_the_optimum
     assert mip["cover_bound"] == pytest.approx(3.0) and mip["groups"] >= 3
     assert mip["lower_bound"] >= 3.0 - 1e-6 and syn.mip_gap < 0.01
     assert mip_before["cover_bound"] < 3.0 - 1e-6
+
+
+def test_group_rows_found_before_the_heuristic_give_the_pool_its_own_rows(monkeypatch):
+    """The smallest falling groups found first (their own share of the time) give
+    motion_cut_pool the rows and counts it finds itself; synthesis runs them first
+    and still proves the 12-box tower's optimum of three fixels."""
+    from fixturing.core.motion_cuts import MotionSeparator
+
+    asm = _tower(12)
+    settings = SynthesisSettings(mode="gravity", fewest=True, time_limit=120)
+    res, between, cand, problem = _problem(asm, settings)
+    prob, model, start, cols = _model(problem, settings)
+    heur = fewest.heuristic(model, start.x, problem.tol.fixel_force, None, None)
+    loads = fewest.carried_loads(asm, between, problem.gravity, prob.wm.row_of_part)
+    bounds = fewest.unit_bounds(model, loads, heur, 1e6)
+    sep = MotionSeparator(model, prob.wm, np.asarray(asm.gravity, float), problem.tol)
+    closure = fewest.resting_closure(asm, between, prob.wm.row_of_part)
+    n, nr = len(model.c), cols[1]
+    tie = np.arange(n - 2 * nr, n)
+    early = fewest.group_cut_sets(sep, closure)
+    assert len(early) >= 3
+    inside, s_in = fewest.motion_cut_pool(model, sep, heur, bounds, [], tie, None, None, rounds=1,
+                                          closure=closure)
+    given, s_given = fewest.motion_cut_pool(model, sep, heur, bounds, [], tie, None, None, rounds=1,
+                                            closure=closure, group_rows=early)
+    assert s_given["groups"] == s_in["groups"] == len(early)
+    k = s_in["groups"]
+    assert [np.asarray(u).tolist() for u in given[:k]] == [np.asarray(u).tolist() for u in inside[:k]]
+    # Through the synthesis: the groups ran before the heuristic, and the bound proves 3.
+    _, _, syn = _synthesised(asm, settings)
+    (mip,) = [s for s in syn.solves if s.get("integers")]
+    assert mip["group_seconds"] > 0 and mip["groups"] >= 3
+    assert syn.ok and len(syn.fixels) == 3 and mip["cover_bound"] == pytest.approx(3.0)
+    # With no share the groups are found inside the cut stage, as before.
+    monkeypatch.setattr(fewest, "GROUP_SHARE", 0.0)
+    _, _, late = _synthesised(asm, settings)
+    (mip_late,) = [s for s in late.solves if s.get("integers")]
+    assert mip_late["group_seconds"] == 0.0 and mip_late["groups"] == mip["groups"]

@@ -536,9 +536,10 @@ def _level_certificate(wm: WrenchModel, down: np.ndarray, backend, solves: list 
     ``s a^T q = -c^T W^T q + e^T q <= |e|_1``.  So when both signs have
     such a point with ``|e|_1`` well below the LP's threshold
     (``tol.zero_work * |t|_1``), its optimum is below it too: it would
-    answer None.  The points come from one warm-started LP (least total
-    force) for both right-hand sides; ``e`` is recomputed here from the
-    clipped point.  False means only "not certified".
+    answer None.  The points come from one warm-started feasibility LP
+    (zero costs: fewer pivots than least total force on the walls and
+    towers measured) for both right-hand sides; ``e`` is recomputed here
+    from the clipped point.  False means only "not certified".
     """
     nq = len(wm.g)
     if nq == 0 or wm.n_columns == 0:
@@ -554,7 +555,7 @@ def _level_certificate(wm: WrenchModel, down: np.ndarray, backend, solves: list 
     E = sp.csc_matrix(np.array(extra).T)
     A = sp.hstack([wm.W, E, -E], format="csc")
     limit = CERTIFICATE_SHARE * tol.zero_work * np.abs(t).sum()
-    model = SharedMatrixLP(np.ones(A.shape[1]), A_eq=A, backend=backend)
+    model = SharedMatrixLP(np.zeros(A.shape[1]), A_eq=A, backend=backend)
     for sign in (1.0, -1.0):
         res = model.solve(-sign * a)
         if solves is not None:

@@ -441,14 +441,21 @@ def bench_analysis_core(sizes: list[int]) -> list[dict]:
     for scene, make in (("tower", lambda n: tower(n)), ("wall", wall)):
         for n in sizes:
             asm = build_assembly(make(n))
+            stages: dict[str, tuple[float, str]] = {}  # stage -> (CPU s at its start, detail)
             with PeakMemory() as pm:
                 c0, t0 = time.process_time(), time.perf_counter()
-                res = run_analysis(asm, Tolerances(), require_fixed=False)
+                res = run_analysis(asm, Tolerances(), require_fixed=False,
+                                   progress=lambda st, d="": stages.setdefault(st, (time.process_time(), d)))
                 total, cpu = time.perf_counter() - t0, time.process_time() - c0
             force = [s for s in res.stability.solves if s["lp"].startswith("force")]
+            c_narrow, pairs = stages.get("narrow_phase", (c0, "0 pairs"))
+            c_lp = stages.get("lp", (c0 + cpu, ""))[0]
             row = {"scene": scene, "n": n, "total": total, "cpu": cpu, "verdict": res.verdict,
                    "contacts": len(res.contacts), "peak_rss_mb": pm.peak_mb, "rss_rise_mb": pm.delta_mb,
                    **{k: float(res.timings.get(k, 0.0)) for k in ("broad_phase", "narrow_phase", "lp")},
+                   # CPU s from the narrow phase's start to the LP stage's (pairs from the broad phase),
+                   # and of the LP stage (wrench matrix, force certificate, free motions).
+                   "pairs": int(pairs.split()[0]), "narrow_cpu": c_lp - c_narrow, "lp_cpu": c0 + cpu - c_lp,
                    "force_lp": " + ".join(f"{s['lp']} {s['status']} {s['seconds']:.2f} s" for s in force),
                    "lp_solves": [dict(s) for s in res.stability.solves]}
             results.append(row)
@@ -459,17 +466,18 @@ def bench_analysis_core(sizes: list[int]) -> list[dict]:
 
 
 def print_analysis_core(results: list[dict]) -> None:
-    headers = ["scene", "N", "total s", "CPU s", "broad s", "narrow s", "LPs s", "force LP", "contacts",
-               "verdict", "peak MB", "rise MB"]
-    rows = [[r["scene"], r["n"], r["total"], r["cpu"], r["broad_phase"], r["narrow_phase"], r["lp"],
+    headers = ["scene", "N", "total s", "CPU s", "broad s", "narrow s", "narrow CPU s", "pairs",
+               "CPU ms/pair", "LPs s", "LPs CPU s", "force LP", "contacts", "verdict", "peak MB", "rise MB"]
+    rows = [[r["scene"], r["n"], r["total"], r["cpu"], r["broad_phase"], r["narrow_phase"], r["narrow_cpu"],
+             r["pairs"], 1e3 * r["narrow_cpu"] / max(r["pairs"], 1), r["lp"], r["lp_cpu"],
              r["force_lp"], r["contacts"], r["verdict"], round(r["peak_rss_mb"]), round(r["rss_rise_mb"])]
             for r in results]
     emit(table("Analysis on the core (no FreeCAD; one run per case, in one process)", headers, rows))
     emit()
-    ratio_rows = _growth_rows(results, ("cpu", "total", "lp"))
+    ratio_rows = _growth_rows(results, ("cpu", "total", "lp", "narrow_cpu", "lp_cpu"))
     if ratio_rows:
         emit(table("Growth on the core (CPU s ratio decides under a changing load; target <= 12 for 10x parts)",
-                   ["scene", "sizes", "size ratio", "CPU", "total", "LPs"], ratio_rows))
+                   ["scene", "sizes", "size ratio", "CPU", "total", "LPs", "narrow CPU", "LPs CPU"], ratio_rows))
         emit()
 
 

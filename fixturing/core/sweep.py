@@ -108,6 +108,14 @@ def _part_blocks(wm: WrenchModel):
     return start, (uniq % W.shape[1]).astype(int), vals
 
 
+def _nnls(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray | None, float]:
+    """``min |A x - b|, x >= 0``; ``(None, inf)`` when SciPy's solver stops at its iteration limit."""
+    try:
+        return nnls(A, b)
+    except RuntimeError:  # "too many iterations": treat the part as not balanced
+        return None, float("inf")
+
+
 def sweep_forces(wm: WrenchModel, heights: np.ndarray, up: np.ndarray, tol: Tolerances) -> SweepResult:
     """Compressive forces by the statics sweep (see the module text).
 
@@ -158,13 +166,13 @@ def sweep_forces(wm: WrenchModel, heights: np.ndarray, up: np.ndarray, tol: Tole
         lift = (F[:, :3] @ up) > tol.unit_zero * np.maximum(fn, 1e-300)
         x = None
         if lift.any() and not lift.all():
-            xs, r = nnls(F[lift].T, rhs)
-            if r <= part_tol:
+            xs, r = _nnls(F[lift].T, rhs)
+            if xs is not None and r <= part_tol:
                 x = np.zeros(len(F))
                 x[lift] = xs
         if x is None:
-            x, r = nnls(F.T, rhs)
-            if r > part_tol:
+            x, r = _nnls(F.T, rhs)
+            if x is None or r > part_tol:
                 return SweepResult(None, float("nan"), int(done), widened, int(wm.movable[k]))
             widened += int(lift.any() and not lift.all())
         c[J[free]] = x

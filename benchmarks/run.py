@@ -46,6 +46,7 @@ from fixturing.core.errors import SolverError  # noqa: E402
 from fixturing.core.model import Assembly  # noqa: E402
 from fixturing.core.pipeline import run_analysis  # noqa: E402
 from fixturing.core.polyhedron import box_part  # noqa: E402
+from fixturing.core.face_pricing import pricing_applies  # noqa: E402
 from fixturing.core.regions import RegionSettings, build_candidates  # noqa: E402
 from fixturing.core.synthesis import SynthesisSettings, synthesize  # noqa: E402
 from fixturing.core.tolerance import Tolerances  # noqa: E402
@@ -526,6 +527,78 @@ def prepare(blocks: list[Block]):
     return asm, res, between, cand, t_an, t_cand
 
 
+def lazy_candidates(asm, res, between):
+    """The candidate set of a priced gravity fixture (faces built on demand), with its timings."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    cand = build_candidates(asm, between, res.tolerances.gap, RegionSettings(), lazy=True)
+    CPU["candidates"] = time.process_time() - c0
+    return cand, time.perf_counter() - t0
+
+
+def bench_pricing(sizes: list[int]) -> list[dict]:
+    """Gravity fixture of the toppling tower with every face's regions, then with faces priced.
+
+    One process per run: the analysis and the full candidate stage once,
+    the gravity synthesis on them ("all faces"), then the lazy candidate
+    set and the gravity synthesis that builds regions only on the faces the
+    LP's duals do not price out ("priced"), whatever the size threshold.
+    """
+    from fixturing.core import face_pricing
+
+    rows = []
+    for n in sizes:
+        asm, res, between, cand, t_an, t_cand = prepare(tower(n, topple=True))
+        cpu_an, cpu_cand = CPU["analysis"], CPU["candidates"]
+        settings = SynthesisSettings(mode="gravity")
+        for variant in ("all faces", "priced"):
+            use, tc, cc = cand, t_cand, cpu_cand
+            saved = face_pricing.PRICING_MIN_FACES
+            if variant == "priced":
+                use, tc = lazy_candidates(asm, res, between)
+                cc = CPU["candidates"]
+            t0 = time.perf_counter()
+            try:
+                face_pricing.PRICING_MIN_FACES = 0
+                syn, t_verify = run_synthesis(asm, res, between, use, settings)
+            finally:
+                face_pricing.PRICING_MIN_FACES = saved
+            t_syn = time.perf_counter() - t0
+            grav = [s for s in syn.solves if s["lp"] == "gravity"]
+            method = grav[-1].get("method") if grav else None
+            row = {"n": n, "variant": variant, "analysis_seconds": t_an, "cpu_analysis": cpu_an,
+                   "candidates_seconds": tc, "cpu_candidates": cc, "synthesis_seconds": t_syn,
+                   "cpu_synthesis": CPU["synthesis"], "verify_seconds": t_verify, "cpu_verify": CPU["verify"],
+                   "regions": len(use.regions), "fixels": len(syn.fixels), "total_force": syn.total_force,
+                   "verified": bool(syn.ok), "method": method,
+                   "faces_built": grav[-1].get("faces_built") if grav else None,
+                   "faces_open": grav[-1].get("faces_open") if grav else None,
+                   "pricing_rounds": grav[-1].get("pricing_rounds") if grav else None,
+                   "fixel_lp_seconds": sum(s.get("pricing_seconds") or s["seconds"] for s in grav),
+                   "message": syn.message}
+            row["fixture_ratio"] = (t_an + tc + t_syn) / max(t_an, 1e-12)
+            row["cpu_fixture_ratio"] = (cpu_an + cc + CPU["synthesis"]) / max(cpu_an, 1e-12)
+            rows.append(row)
+            emit(f"  pricing toppling tower N={n} {variant}: fixture/analyze {row['fixture_ratio']:.2f} "
+                 f"(CPU {row['cpu_fixture_ratio']:.2f}), {row['fixels']} fixels, verified {row['verified']}")
+    return rows
+
+
+def print_pricing(rows: list[dict]) -> None:
+    emit(table("Gravity fixture of the toppling tower: regions on every face, or on the faces the fixel "
+               "LP's duals do not price out (one run; seconds wall (CPU))",
+               ["N", "variant", "analysis s", "candidates s", "synthesis s", "verify s", "fixel LPs s",
+                "faces built", "regions", "fixels", "total force N", "fixture/analyze", "CPU ratio",
+                "verified"],
+               [[r["n"], r["variant"], f"{r['analysis_seconds']:.2f} ({r['cpu_analysis']:.2f})",
+                 f"{r['candidates_seconds']:.2f} ({r['cpu_candidates']:.2f})",
+                 f"{r['synthesis_seconds']:.2f} ({r['cpu_synthesis']:.2f})",
+                 f"{r['verify_seconds']:.2f} ({r['cpu_verify']:.2f})", r["fixel_lp_seconds"],
+                 f"{r['faces_built']} of {r['faces_open']}" if r["faces_built"] is not None else "all",
+                 r["regions"], r["fixels"], f"{r['total_force']:.6f}", r["fixture_ratio"],
+                 r["cpu_fixture_ratio"], r["verified"]] for r in rows]))
+    emit()
+
+
 #: Process CPU seconds of the last analysis, candidates, synthesis and verification
 #: (steadier than wall time on a shared machine; HiGHS runs one thread here).
 CPU: dict = {}
@@ -587,9 +660,15 @@ def bench_synthesis(sizes: list[int], profile: bool, budget: float) -> tuple[lis
                                         "estimated_seconds": estimate})
                         continue
                 settings = SynthesisSettings(mode=mode)
+                use, t_use = cand, t_cand
+                if mode == "gravity" and pricing_applies(asm, mode, False, settings.form, settings.elements,
+                                                         settings.margin, settings.loads, None,
+                                                         sum(len(asm.parts[i].planar_faces) for i in asm.movable)):
+                    # As run_fixture does: regions only on the faces the LP's duals do not price out.
+                    use, t_use, cpu_full = *lazy_candidates(asm, res, between), CPU["candidates"]
                 t0 = time.perf_counter()
                 try:
-                    syn, t_verify = run_synthesis(asm, res, between, cand, settings)
+                    syn, t_verify = run_synthesis(asm, res, between, use, settings)
                 except Exception as exc:  # noqa: BLE001 - reported, the other cases still run
                     row = error_row(scene, n, mode, asm, res, cand, t_cand, exc, time.perf_counter() - t0)
                     results.append(row)
@@ -604,7 +683,9 @@ def bench_synthesis(sizes: list[int], profile: bool, budget: float) -> tuple[lis
                     _, prof = profile_call(run_synthesis, asm, res, between, cand, settings)
                     profiles.append(f"cProfile: synthesis {mode}, {scene}, N = {n} "
                                     f"(top functions by own time)\n{prof}")
-                row = synthesis_row(scene, n, mode, asm, res, cand, t_an, t_cand, syn, t_verify)
+                row = synthesis_row(scene, n, mode, asm, res, use, t_an, t_use, syn, t_verify)
+                if use is not cand:
+                    CPU["candidates"] = cpu_full
                 if mode == "gravity":
                     gravity_seconds = row["synthesis_seconds"]
                 results.append(row)
@@ -922,7 +1003,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3,
                     help="analysis runs per case, the fastest is reported (default 3)")
     ap.add_argument("--only", choices=["analysis", "analysis-core", "synthesis", "mip", "friction",
-                                       "friction-synthesis"],
+                                       "friction-synthesis", "pricing"],
                     nargs="+", default=None,
                     help="run only these parts (friction-synthesis: the toppling tower part of friction; "
                          "analysis-core: the analysis scenes without FreeCAD, CPU seconds)")
@@ -968,6 +1049,12 @@ def main(argv: list[str] | None = None) -> int:
         (out / "synthesis.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
                                                        default=str))
         printers.append(lambda res=res: print_synthesis(res))
+    if "pricing" in parts:
+        emit("Running the face-pricing benchmark ...")
+        res = bench_pricing(sizes)
+        (out / "pricing.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
+                                                     default=str))
+        printers.append(lambda res=res: print_pricing(res))
     if "mip" in parts:
         emit("Running the fewest-fixel benchmark ...")
         res = bench_mip(mip_sizes, mip_limit, args.mip_compare)

@@ -77,6 +77,9 @@ class FixelProblem:
     backend: str | None = None
     progress: object = None
     contact_wrench: WrenchModel | None = None
+    #: The column generation's report when the gravity LP priced faces
+    #: (:mod:`fixturing.core.face_pricing`), else None.
+    pricing: object = None
 
 
 def fixel_problem(assembly: Assembly, contacts: list[Contact], candidates: CandidateSet,
@@ -195,6 +198,10 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
     """
     seq = LPSequence()
     vertex = settings.form == "vertex"
+    lazy = problem.candidates.lazy is not None
+    if lazy and (vertex or settings.fewest or len(problem.cases) != 1 or not problem.assembly.frictionless):
+        problem.candidates.build_all()  # only the one-case frictionless LP prices faces
+        lazy = False
     one = None
     if shared and not vertex and len(problem.cases) > 1:
         one = _SharedCases(problem, settings)
@@ -210,6 +217,18 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
             prob = _Problem(problem.assembly, problem.contacts, problem.candidates, seq.fixels,
                             settings.grid_spacing)
             res, owner = _solve_case_vertex(prob, g, problem.backend)
+        elif lazy:
+            from .face_pricing import solve_by_pricing
+
+            priced = solve_by_pricing(problem, settings, g)
+            if priced is not None:
+                prob, (res, base, nr, sbase, ns), _ = priced
+            else:
+                problem.candidates.build_all()
+                prob = _Problem(problem.assembly, problem.contacts, problem.candidates, seq.fixels,
+                                settings.grid_spacing)
+                res, base, nr, sbase, ns = _solve_case(prob, g, settings, False, problem.backend)
+                res.size["pricing"] = f"every face built: {problem.pricing.reason}"
         else:
             prob = _Problem(problem.assembly, problem.contacts, problem.candidates, seq.fixels,
                             settings.grid_spacing)
@@ -733,6 +752,32 @@ def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend,
     (see :func:`_split_simplex_pays`).
     """
     n_var = len(c)
+    c2, Ae2, Au2, bu2, d = _split_form(c, A_eq, A_ub, b_ub, base, nr)
+    # The limit derived from the unsplit LP's size (the split one has fewer
+    # non-zeros, so its own derived limit would be shorter than the simplex
+    # path's); --time-limit and the run's deadline still apply.
+    own = None if budget.current().solve else budget.derived_seconds(
+        n_var, int(sp.csr_matrix(A_eq).nnz + sp.csr_matrix(A_ub).nnz))
+    res = lp.solve(c2, A_eq=Ae2, b_eq=-g, A_ub=Au2, b_ub=bu2,
+                   backend=backend, interior=interior, crossover=interior, time_limit=own)
+    if res.x is not None:
+        res.x = _split_back(res.x, n_var, d, nr)
+    n_h = Au2.shape[0]
+    res.size.update({"variables": n_var, "rows": int(A_eq.shape[0] + A_ub.shape[0]),
+                     "split_variables": len(c2), "split_rows": int(A_eq.shape[0] + n_h),
+                     "method": ("interior point, crossover, split tie-break" if interior
+                                else "simplex, split tie-break")})
+    return res
+
+
+def _split_form(c, A_eq, A_ub, b_ub, base: int, nr: int):
+    """The split tie-break form of :func:`_case_problem`'s LP (see :func:`_solve_split`).
+
+    Returns ``c2, A_eq2, A_ub2, b_ub2, d``: its costs and rows, and ``d``
+    the columns of ``ds, dt`` (whose negative parts are the last ``2 nr``
+    columns).
+    """
+    n_var = len(c)
     n_cols = n_var - 2 * nr
     n_h = A_ub.shape[0] - 4 * nr
     d = np.arange(base + nr, base + 3 * nr)
@@ -742,25 +787,18 @@ def _solve_split(c, A_eq, g, A_ub, b_ub, base: int, nr: int, backend,
     c2 = np.r_[c[:n_cols], np.zeros(2 * nr)]
     c2[d[:nr]] = c2[n_cols + np.arange(nr)] = tie[0::2]
     c2[d[nr:]] = c2[n_cols + nr + np.arange(nr)] = tie[1::2]
-    # The limit derived from the unsplit LP's size (the split one has fewer
-    # non-zeros, so its own derived limit would be shorter than the simplex
-    # path's); --time-limit and the run's deadline still apply.
-    own = None if budget.current().solve else budget.derived_seconds(
-        n_var, int(sp.csr_matrix(A_eq).nnz + sp.csr_matrix(A_ub).nnz))
-    res = lp.solve(c2, A_eq=sp.hstack([Ae, -Ae[:, d]], format="csc"), b_eq=-g,
-                   A_ub=sp.hstack([Au, -Au[:, d]], format="csc"), b_ub=b_ub[:n_h],
-                   backend=backend, interior=interior, crossover=interior, time_limit=own)
-    if res.x is not None:
-        x = np.zeros(n_var)
-        x[:n_cols] = res.x[:n_cols]
-        x[d] -= res.x[n_cols:]
-        x[n_cols:] = np.abs(np.column_stack((x[d[:nr]], x[d[nr:]]))).ravel()
-        res.x = x
-    res.size.update({"variables": n_var, "rows": int(A_eq.shape[0] + A_ub.shape[0]),
-                     "split_variables": len(c2), "split_rows": int(A_eq.shape[0] + n_h),
-                     "method": ("interior point, crossover, split tie-break" if interior
-                                else "simplex, split tie-break")})
-    return res
+    return (c2, sp.hstack([Ae, -Ae[:, d]], format="csc"), sp.hstack([Au, -Au[:, d]], format="csc"),
+            b_ub[:n_h], d)
+
+
+def _split_back(x2: np.ndarray, n_var: int, d: np.ndarray, nr: int) -> np.ndarray:
+    """A split-form point mapped to :func:`_case_problem`'s variables (``u = |ds|``, ``w = |dt|``)."""
+    n_cols = n_var - 2 * nr
+    x = np.zeros(n_var)
+    x[:n_cols] = x2[:n_cols]
+    x[d] -= x2[n_cols:n_cols + 2 * nr]
+    x[n_cols:] = np.abs(np.column_stack((x[d[:nr]], x[d[nr:]]))).ravel()
+    return x
 
 
 def _frictionless_fixels_suffice(prob: _Problem, problem: FixelProblem) -> bool:

@@ -135,6 +135,10 @@ class LPResult:
         The solver's own status text.
     size : dict
         Variables, rows, non-zeros and integer variables of the problem.
+    row_duals : ndarray or None
+        HiGHS' row duals of an optimal LP (highspy only), equality rows
+        first, then the inequality rows: the reduced cost of a column ``a``
+        of cost ``c`` is ``c - row_duals @ a``.  None otherwise.
     """
 
     status: str
@@ -146,6 +150,7 @@ class LPResult:
     solver: str = ""
     detail: str = ""
     size: dict = field(default_factory=dict)
+    row_duals: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -460,11 +465,14 @@ def _solve_highspy(p: _Problem, time_limit, iteration_limit, hessian_diag=None,
     res = LPResult(status=status, solver="highspy", detail=detail)
     res.iterations = int(info.mip_node_count if is_mip else info.simplex_iteration_count)
     if status in SOLUTION_READABLE and int(info.primal_solution_status) == _PRIMAL_FEASIBLE:
-        x = np.asarray(h.getSolution().col_value, dtype=float)
+        solution = h.getSolution()
+        x = np.asarray(solution.col_value, dtype=float)
         if len(x) == len(p.c):
             res.x = x
             res.objective = float(info.objective_function_value)
             res.mip_gap = float(info.mip_gap) if is_mip else 0.0
+            if status == OPTIMAL and not is_mip and solution.dual_valid:
+                res.row_duals = np.asarray(solution.row_dual, dtype=float)
     if status == OPTIMAL and res.x is None:
         res.status = ERROR  # "optimal" without a feasible point to read
     return res

@@ -24,6 +24,7 @@ from .errors import InputError, InterpenetrationError
 from .friction import friction_warnings
 from .interference import InterferenceReport, Overlap, accepted_volume, bond_contacts, fastener_in_hole, refusal_message
 from .model import Assembly, Contact
+from .face_pricing import pricing_applies
 from .regions import CandidateSet, RegionSettings, build_candidates
 from .regions import _typical_size as typical_size
 from .stability import NEUTRAL, STABLE, UNSTABLE, StabilityResult, analyze, solve_warnings
@@ -473,8 +474,14 @@ def run_fixture(assembly: Assembly, options: FixtureOptions | None = None, *,
     t0 = time.perf_counter()
     notify(progress, "candidates")
     between = [c for c in res.contacts if c.b >= 0]
+    syn_opts = options.synthesis
+    # Large frictionless gravity fixtures: regions are built only on the
+    # faces the fixel LP's duals cannot price out (fixturing.core.face_pricing).
+    lazy = pricing_applies(res.assembly, syn_opts.mode, syn_opts.fewest, syn_opts.form, syn_opts.elements,
+                           syn_opts.margin, syn_opts.loads, options.backend,
+                           sum(len(res.assembly.parts[i].planar_faces) for i in res.assembly.movable))
     cand = build_candidates(res.assembly, between, res.tolerances.gap, options.regions,
-                            tol=res.tolerances)
+                            tol=res.tolerances, lazy=lazy)
     t_cand = time.perf_counter() - t0
     if cand.cut_short:
         res.warnings.append("time limit: " + cand.cut_short)
@@ -487,7 +494,7 @@ def run_fixture(assembly: Assembly, options: FixtureOptions | None = None, *,
         return no_fixture_advice(res.assembly, between, res.tolerances.gap, options.regions,
                                  used, unheld, cand.excluded)
 
-    if res.assembly.movable and not cand.regions and not cand.samples:
+    if res.assembly.movable and not cand.regions and not cand.samples and not cand.pending:
         # No face is open for fixels: no fixture exists (exit 3), for the reason given.
         reasons = sorted(set(cand.excluded.values())) or ["no faces"]
         if cand.cut_short:

@@ -109,6 +109,66 @@ class CandidateSet:
     cut_short: str = ""
     #: Empty, or how the curved faces' samples were thinned (a large model).
     thinned: str = ""
+    #: ``build_candidates(lazy=True)``: the open planar faces whose regions
+    #: are built on demand (:meth:`build_faces`); None when all are built.
+    lazy: "LazyFaces | None" = None
+
+    @property
+    def pending(self) -> list[tuple[int, "PlanarFace"]]:
+        """``(part, face)`` of the planar faces whose regions are not built yet."""
+        return [] if self.lazy is None else [(i, f) for i, f in self.lazy.pending.values()]
+
+    def build_faces(self, keys) -> int:
+        """Build the regions of the pending faces ``keys`` (``(part, face name)``).
+
+        The new regions are appended (the indices of the regions already
+        built stay valid), in face order.  Returns the number of faces built.
+        """
+        if self.lazy is None:
+            return 0
+        lz = self.lazy
+        wanted = set(keys)
+        todo = [k for k in sorted(lz.pending) if (lz.pending[k][0], lz.pending[k][1].name) in wanted]
+        for k in todo:
+            i, face = lz.pending.pop(k)
+            regs, _, excl = _face_regions(lz.assembly, i, face, lz.by_part.get(i, []), lz.gap,
+                                          lz.clearance, lz.settings, lz.tol, lz.bboxes)
+            self.regions.extend(regs)
+            self.excluded.update(excl)
+            lz.built += 1
+        return len(todo)
+
+    def build_all(self) -> None:
+        """Build every pending face's regions (the set is then complete, as if not lazy)."""
+        if self.lazy is not None:
+            self.build_faces([(i, f.name) for i, f in self.lazy.pending.values()])
+            self.lazy = None
+
+
+@dataclass
+class LazyFaces:
+    """What :meth:`CandidateSet.build_faces` needs to build a face's regions later.
+
+    Attributes
+    ----------
+    pending : dict
+        Position of the face among the stage's faces to ``(part, face)``.
+    faces : int
+        Open planar faces the lazy set had in all (built or not).
+    built : int
+        Of those, faces whose regions were built.
+    """
+
+    assembly: Assembly
+    by_part: dict
+    gap: float
+    clearance: float
+    settings: "RegionSettings"
+    tol: Tolerances
+    bboxes: np.ndarray
+    pending: dict = field(default_factory=dict)
+    faces: int = 0
+    built: int = 0
 
 
 @dataclass
@@ -524,6 +584,7 @@ def build_candidates(
     gap: float,
     settings: RegionSettings,
     tol: Tolerances | None = None,
+    lazy: bool = False,
 ) -> CandidateSet:
     """Candidate regions and sample points for fixels.
 
@@ -546,6 +607,11 @@ def build_candidates(
     tol : Tolerances, optional
         Thresholds of the region geometry (defaults when not given; the gap
         is ``gap``).
+    lazy : bool
+        Leave the regions of the open planar faces (not forbidden, with an
+        allowed approach) unbuilt: ``CandidateSet.lazy`` holds them, and
+        :meth:`CandidateSet.build_faces` builds them on demand (the regions
+        of a face are those a full run finds).  Ignored under a deadline.
 
     Returns
     -------
@@ -582,6 +648,8 @@ def build_candidates(
                       f"more than {settings.max_samples}; at most {cap} of each face's (its extremes, "
                       "then spread over it) were offered as fixel points")
     end = budget.stage_end(budget.CANDIDATE_SHARE)
+    if lazy and end is None:
+        cs.lazy = LazyFaces(assembly, by_part, gap, clearance, settings, tol, bboxes)
     done: list[tuple[list, list, dict] | None] = [None] * len(items)
     visited = 0
     for k in (range(len(items)) if end is None else _spread_order(items)):
@@ -589,7 +657,11 @@ def build_candidates(
             break
         i, planar, face = items[k]
         part = assembly.parts[i]
-        if face is None:
+        if (cs.lazy is not None and planar and face is not None and (i, face.name) not in forbid_faces
+                and _approach_ok(face.normal, settings.approach)):
+            cs.lazy.pending[k] = (i, face)
+            done[k] = ([], [], {})
+        elif face is None:
             done[k] = ([], [], {part.name: "part forbidden"})
         elif (i, face.name) in forbid_faces:
             done[k] = ([], [], {f"{part.name}.{face.name}": "face forbidden"})
@@ -605,6 +677,8 @@ def build_candidates(
             cs.regions.extend(item[0])
             cs.samples.extend(item[1])
             cs.excluded.update(item[2])
+    if cs.lazy is not None:
+        cs.lazy.faces = len(cs.lazy.pending)
     if visited < len(items):
         cs.cut_short = (f"candidate regions: the time limit stopped the stage after {visited} of "
                         f"{len(items)} faces; fixels were sought on those faces only")

@@ -71,7 +71,10 @@ def synthesize(
     t_start = time.perf_counter()
     if not assembly.movable:
         raise InputError("nothing is movable: there is nothing to fixture")
-    if not candidates.regions and not candidates.samples:
+    if candidates.lazy is not None and (settings.fewest or settings.mode != "gravity"
+                                        or tuple(settings.elements) != ("point",)):
+        candidates.build_all()  # regions are priced only in the gravity LP
+    if not candidates.regions and not candidates.samples and not candidates.pending:
         reasons = sorted(set(candidates.excluded.values())) or ["no faces"]
         raise InputError("no face is open for fixels (" + "; ".join(reasons) + ")")
     problem = fixel_lp.fixel_problem(assembly, contacts, candidates, tol, settings, backend)
@@ -274,6 +277,8 @@ def _finish_in_time(problem: FixelProblem, settings: SynthesisSettings, fixels: 
         msg = "no fixels needed: the assembly holds every load case as it is"
     elif ver.ok:
         msg = "fixture verified" + (" (" + "; ".join(ver.messages) + ")" if ver.messages else "")
+        if problem.pricing is not None and problem.pricing.converged and problem.candidates.lazy is not None:
+            msg += f" ({problem.pricing.note()})"
     else:
         msg = "fixture failed verification: " + "; ".join(ver.messages)
     return SynthesisResult(

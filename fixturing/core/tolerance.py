@@ -71,6 +71,12 @@ class Tolerances:
     load_zero : float
         A disturbance load case with no component above this (scaled) is
         dropped (a body of revolution needs no hold about its axis).
+    reduced_cost : float
+        Column generation over faces (:mod:`fixturing.core.face_pricing`):
+        a face whose polygon's vertices all price above ``-reduced_cost``
+        (the reduced cost of a unit fixel force, which costs 1) is left
+        unbuilt; the answer is then optimal to within this fraction of its
+        total force.  HiGHS' dual feasibility tolerance.
     region_slack : float
         Verification accepts a fixel this fraction of its part's size (a
         part smaller than 1 mm counts as 1 mm) outside its region's boundary.
@@ -137,6 +143,7 @@ class Tolerances:
     fixel_force: float = 1e-7
     load_zero: float = 1e-12
     region_slack: float = 1e-6
+    reduced_cost: float = 1e-7
     patch_depth_factor: float = 2.0
     convexity: float = 1e-9
     max_gap_fraction: float = 0.05

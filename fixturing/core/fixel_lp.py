@@ -528,7 +528,8 @@ def fewest_joint(problem: FixelProblem, settings: SynthesisSettings, lp_fixels: 
     return FewestAnswer(fixels=chosen, mip_gap=gap, solves=[stat], result=res)
 
 
-def gravity_forces(problem: FixelProblem, fixels: list[Fixel], solves: list) -> list[Fixel]:
+def gravity_forces(problem: FixelProblem, fixels: list[Fixel], solves: list,
+                   out: dict | None = None) -> list[Fixel]:
     """Set each fixel's force (N) in the gravity case with the final fixel set.
 
     Parameters
@@ -538,6 +539,10 @@ def gravity_forces(problem: FixelProblem, fixels: list[Fixel], solves: list) -> 
         Changed in place.
     solves : list of dict
         The LP's statistics are appended.
+    out : dict, optional
+        Frictionless: gets ``"x"``, the LP's scaled forces on the columns
+        of ``verification.with_fixels(...)`` (contacts, then fixels), when
+        it solved.
 
     Returns
     -------
@@ -545,7 +550,7 @@ def gravity_forces(problem: FixelProblem, fixels: list[Fixel], solves: list) -> 
         ``fixels``.
     """
     return _gravity_forces(problem.assembly, problem.contacts, fixels, problem.gravity,
-                           problem.backend, solves, problem.contact_wrench)
+                           problem.backend, solves, problem.contact_wrench, out)
 
 
 def unheld_parts(problem: FixelProblem, g: np.ndarray, settings: SynthesisSettings,
@@ -1260,7 +1265,8 @@ def _merge_new(new: list[Fixel], kept: list[Fixel], tol: Tolerances) -> list[Fix
     return out
 
 
-def _gravity_forces(assembly, contacts, fixels, g, backend, solves, contact_wrench=None) -> list[Fixel]:
+def _gravity_forces(assembly, contacts, fixels, g, backend, solves, contact_wrench=None,
+                    out: dict | None = None) -> list[Fixel]:
     """Fixel forces (N) in the gravity case with the final fixel set."""
     if not fixels:
         return fixels
@@ -1274,6 +1280,8 @@ def _gravity_forces(assembly, contacts, fixels, g, backend, solves, contact_wren
     cost = (owner >= 0).astype(float)
     res = lp.solve(cost, A_eq=wm.W, b_eq=-wm.g, backend=backend)
     solves.append(_stat("gravity-forces", res))
+    if res.ok and out is not None and not wm.frictional and res.x is not None:
+        out["x"] = np.asarray(res.x, dtype=float)
     if res.ok:
         mine = owner >= 0
         per = np.bincount(owner[mine], weights=np.maximum(res.x[mine], 0.0), minlength=len(fixels))

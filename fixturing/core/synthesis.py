@@ -256,20 +256,23 @@ def _finish_in_time(problem: FixelProblem, settings: SynthesisSettings, fixels: 
                     solves: list[dict], t_start: float, *, lp_fixel_count: int | None,
                     mip_gap: float) -> SynthesisResult:
     """:func:`_finish`'s work, with the per-solve limits in force."""
-    fixels = fixel_lp.gravity_forces(problem, fixels, solves)
+    grav: dict = {}  # the gravity forces' LP solution: verification checks and reuses it
+    fixels = fixel_lp.gravity_forces(problem, fixels, solves, grav)
     # With friction: unloaded fixels that no load case needs are dropped
     # (the full set stays when the smaller one fails verification).
     full = fixels
     pruned = drop_unloaded_fixels(problem, fixels, settings.mode)
     if pruned is not full:
-        fixels = fixel_lp.gravity_forces(problem, pruned, solves)
+        grav = {}
+        fixels = fixel_lp.gravity_forces(problem, pruned, solves, grav)
     notify(problem.progress, "verification", f"{len(fixels)} fixels")
     ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
-                 problem.cases, problem.backend, problem.contact_wrench)
+                 problem.cases, problem.backend, problem.contact_wrench, gravity_x=grav.get("x"))
     if not ver.ok and fixels is not full:
-        fixels = fixel_lp.gravity_forces(problem, full, solves)
+        grav = {}
+        fixels = fixel_lp.gravity_forces(problem, full, solves, grav)
         ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
-                     problem.cases, problem.backend, problem.contact_wrench)
+                     problem.cases, problem.backend, problem.contact_wrench, gravity_x=grav.get("x"))
     if ver.ok:
         name_locator_jobs(problem, fixels, settings.mode)
     total = float(sum(f.force for f in fixels))

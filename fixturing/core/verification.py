@@ -5,7 +5,10 @@ with the stability analysis (:mod:`fixturing.core.stability`), one
 equilibrium LP per load case, and geometry (on the face, in the region,
 outside the other parts).  Nothing here comes from the fixel LP/MIP that
 found them (:mod:`fixturing.core.fixel_lp`): a mistake in that formulation
-cannot hide itself.
+cannot hide itself.  Forces offered for the gravity case (the synthesis'
+gravity-forces LP, on the same matrix) are only accepted after the same
+check as this module's own LP answer: compressive, and balancing gravity
+on the matrix built here.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ def verify(
     cases: list | None = None,
     backend: str | None = None,
     contact_wrench: WrenchModel | None = None,
+    gravity_x: np.ndarray | None = None,
 ) -> Verification:
     """Check a fixture: stability with the fixels, geometry of every fixel.
 
@@ -60,6 +64,13 @@ def verify(
     contact_wrench : WrenchModel, optional
         Frictionless: ``build_wrench(assembly, contacts)``, when the caller
         has it; the fixels' columns are added to it here.
+    gravity_x : ndarray, optional
+        Frictionless: scaled forces on the columns of the matrix built here
+        (contacts, then fixels) that the caller found for gravity (the
+        synthesis' own gravity-forces LP).  When they are compressive and
+        balance gravity on that matrix to ``tol.lp_feasibility`` they are
+        the gravity case's equilibrium (its LP is not solved again); else
+        it is solved as without them.
 
     Returns
     -------
@@ -77,7 +88,7 @@ def verify(
         # the gravity case's forces (or gravity's, solved on the same
         # warm-started model) are its equilibrium, checked there.
         wm = with_fixels(assembly, contact_wrench, contacts, fixels)
-        held, total, x_grav = _cases_held(wm, cases or [], tol, backend, case_msgs)
+        held, total, x_grav = _cases_held(wm, cases or [], tol, backend, case_msgs, given=gravity_x)
         checked = True
         st_kw = {"wrench": wm, "forces": x_grav}
     st: StabilityResult = analyze(assembly, contacts + extra, tol, backend=backend, min_mu=False, **st_kw)
@@ -199,22 +210,34 @@ def with_fixels(assembly: Assembly, contact_wrench: WrenchModel | None, contacts
 
 
 def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: list[str],
-                gravity: bool = True) -> tuple[int, int, np.ndarray | None]:
+                gravity: bool = True, given: np.ndarray | None = None) -> tuple[int, int, np.ndarray | None]:
     """Load cases with a compressive equilibrium on ``wm``: (held, total, gravity's forces).
 
     One LP (least total force) for every case, only its right-hand side
     changes (warm-started); a case is held when its forces balance it to
-    ``tol.lp_feasibility``.  With ``gravity``, the forces of the case that
-    is gravity itself, or of an extra solve for gravity, are returned (None
-    when gravity is not held).  A message names every case not held.
+    ``tol.lp_feasibility``.  ``given`` forces (clipped at zero) that
+    balance gravity to that residual hold the gravity case without its LP.
+    With ``gravity``, the forces of the case that is gravity itself, or of
+    an extra solve for gravity, are returned (None when gravity is not
+    held).  A message names every case not held.
     """
     held = 0
     x_grav = None
     shared = SharedMatrixLP(np.ones(wm.n_columns), A_eq=wm.W, backend=backend)
 
+    def within(x, g) -> bool:
+        return bool(np.linalg.norm(wm.W @ x + g) <= tol.lp_feasibility * max(np.linalg.norm(g), 1e-12))
+
     def balanced(g):
+        if given is not None and len(given) == wm.n_columns and np.array_equal(g, wm.g):
+            x = np.asarray(given, dtype=float)
+            scale = max(float(np.abs(x).max(initial=0.0)), 1.0)
+            if np.all(np.isfinite(x)) and not np.any(x < -tol.lp_feasibility * scale):
+                c = np.maximum(x, 0.0)
+                if within(c, g):
+                    return True, c
         res = shared.solve(-g)
-        ok = res.ok and np.linalg.norm(wm.W @ res.x + g) <= tol.lp_feasibility * max(np.linalg.norm(g), 1e-12)
+        ok = res.ok and within(res.x, g)
         return ok, res.x
 
     for name, g in cases:

@@ -1,0 +1,81 @@
+"""Verification reuses gravity forces it is given, only after checking them itself.
+
+A toppling 6-box tower's gravity fixture: forces that balance gravity on
+verification's own matrix hold the gravity case without its LP and give the
+same verdict and messages; forces that do not balance, or pull, are
+ignored and the LP runs as without them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fixturing.core import lp, verification
+from fixturing.core.contacts import find_contacts
+from fixturing.core.model import Assembly
+from fixturing.core.polyhedron import box_part
+from fixturing.core.regions import RegionSettings, build_candidates
+from fixturing.core.synthesis import SynthesisSettings, synthesize
+from fixturing.core.tolerance import Tolerances
+from fixturing.core.verification import verify, with_fixels
+from fixturing.core.warmlp import SharedMatrixLP
+
+
+class _Counting(SharedMatrixLP):
+    calls = 0
+
+    def solve(self, b_eq):
+        type(self).calls += 1
+        return super().solve(b_eq)
+
+
+@pytest.fixture
+def tower():
+    parts = [box_part("Floor", (200, 200, 10), (-100, -100, -10), fixed=True)]
+    parts += [box_part(f"B{i}", (20, 20, 10), (-10 + 12.0 * i, -10, 10 * i)) for i in range(6)]
+    asm = Assembly(parts)
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    return asm, tol, contacts, cand
+
+
+def _same(a, b):
+    assert (a.ok, a.verdict, a.messages, a.free_text, a.cases_held, a.cases_total) == \
+        (b.ok, b.verdict, b.messages, b.free_text, b.cases_held, b.cases_total)
+
+
+def test_given_gravity_forces_replace_the_gravity_lp_only_when_they_balance(tower, monkeypatch):
+    asm, tol, contacts, cand = tower
+    monkeypatch.setattr(verification, "SharedMatrixLP", _Counting)
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert syn.ok, syn.message
+    # The synthesis handed verification its gravity forces: no case LP was solved there.
+    assert _Counting.calls == 0
+    fixels = syn.fixels
+    wm = with_fixels(asm, None, contacts, fixels)
+    cases = [("gravity", wm.g)]
+    _Counting.calls = 0
+    plain = verify(asm, contacts, fixels, cand, tol, cases)
+    assert plain.ok and _Counting.calls == 1
+    # Least fixel force (as the synthesis' LP) on the same matrix: another equilibrium.
+    cost = np.zeros(wm.n_columns)
+    cost[len(wm.point_contact) - len(fixels):] = 1.0
+    x = lp.solve(cost, A_eq=wm.W, b_eq=-wm.g).x
+    # It balances the weight: fixel and contact forces on every box's six rows.
+    assert np.linalg.norm(wm.W @ np.maximum(x, 0) + wm.g) <= 1e-9 * np.linalg.norm(wm.g)
+    _Counting.calls = 0
+    reused = verify(asm, contacts, fixels, cand, tol, cases, gravity_x=x)
+    assert _Counting.calls == 0
+    _same(reused, plain)
+    assert reused.residual <= tol.lp_feasibility
+    # Forces that do not balance gravity (twice the weight), or that pull: the LP decides.
+    pulling = x.copy()
+    pulling[int(np.argmax(x))] *= -1.0
+    for bad in (2.0 * x, pulling, x[:-1]):
+        _Counting.calls = 0
+        out = verify(asm, contacts, fixels, cand, tol, cases, gravity_x=bad)
+        assert _Counting.calls == 1
+        _same(out, plain)
+        assert out.residual == plain.residual

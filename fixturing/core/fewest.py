@@ -87,10 +87,6 @@ RELAX_DIRECTIONS = 4
 GROUP_PARTS = 16
 #: Seconds the set-cover MIP of :func:`cover_bound` may take.
 COVER_SECONDS = 2.0
-#: Share of the fewest-fixel run's time the smallest falling groups
-#: (:func:`group_cut_sets`) may use before the heuristic starts; 0: they are
-#: found after it, inside :func:`motion_cut_pool`'s share.
-GROUP_SHARE = 0.3
 
 
 @dataclass
@@ -299,29 +295,6 @@ def smallest_falling_groups(separator, closure: dict, deadline: float | None = N
             size += 1
         # The next part (one level up, in a stack) falls from about the same size.
         start = max(1, size - 1)
-
-
-def group_cut_sets(separator, closure: dict | None, deadline: float | None = None) -> list[list]:
-    """The cuts of :func:`smallest_falling_groups`, found before the heuristic.
-
-    Their rows carry the lower bound at a thousand regions, so they get
-    their own share of the time (:data:`GROUP_SHARE`) instead of what the
-    heuristic leaves; :func:`motion_cut_pool` takes them as ``group_rows``.
-
-    Parameters
-    ----------
-    separator : motion_cuts.MotionSeparator
-    closure : dict or None
-        :func:`resting_closure`.
-    deadline : float, optional
-        ``time.perf_counter()`` value after which no more LPs start.
-
-    Returns
-    -------
-    list of list of motion_cuts.MotionCut
-        One list per group, in the order found.
-    """
-    return list(smallest_falling_groups(separator, closure or {}, deadline))
 
 
 def cover_bound(cut_sets: list, n_units: int, time_limit: float | None = None, backend=None) -> float:
@@ -654,8 +627,7 @@ def _key(cut) -> bytes:
 def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.ndarray,
                     cut_sets: list, tie_break_cols: np.ndarray, deadline: float | None,
                     backend=None, rounds: int | None = None,
-                    closure: dict | None = None,
-                    group_rows: list | None = None) -> tuple[list[np.ndarray], dict]:
+                    closure: dict | None = None) -> tuple[list[np.ndarray], dict]:
     """Cover cuts from motions (:mod:`fixturing.core.motion_cuts`), found three ways.
 
     0. For every part, the smallest group of it and the parts resting on
@@ -696,9 +668,6 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
         Relaxation rounds (default :data:`CUT_ROUNDS`).
     closure : dict, optional
         :func:`resting_closure`.
-    group_rows : list, optional
-        The smallest falling groups' cuts when found already
-        (:func:`group_cut_sets`): they stand for way 0.
 
     Returns
     -------
@@ -744,9 +713,7 @@ def motion_cut_pool(model: FewestModel, separator, heur: Heuristic, bounds: np.n
     # may take all the time: at a thousand regions the relaxation rounds
     # below do not finish one LP within it, and these rows give the bound.
     stats["groups"] = 0
-    groups = group_rows if group_rows is not None else smallest_falling_groups(separator, closure or {},
-                                                                                 deadline)
-    for group in groups:
+    for group in smallest_falling_groups(separator, closure or {}, deadline):
         stats["groups"] += add(group)
     # Each part with all the parts resting on it, toppling alone (the rest held).
     for group in (closure or {}).values():
@@ -855,7 +822,6 @@ __all__ = [
     "Heuristic",
     "MIPOutcome",
     "carried_loads",
-    "group_cut_sets",
     "heuristic",
     "motion_cut_pool",
     "needy_parts",

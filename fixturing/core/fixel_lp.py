@@ -418,20 +418,6 @@ def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: flo
     # What extracting the fixels and their force LP will need (the caller
     # keeps its own reserve for the verification).
     reserve = min(max(0.2, 1.0 * start.seconds), settings.time_limit / 4.0)
-    sep = closure = group_rows = None
-    group_seconds = 0.0
-    if model.vertex_cols is not None and fewest.GROUP_SHARE > 0 and fewest.CUT_ROUNDS > 0:
-        # The smallest falling groups first, with their own share: their rows
-        # carry the lower bound at a thousand regions.
-        from .motion_cuts import MotionSeparator
-
-        t_g = time.perf_counter()
-        sep = MotionSeparator(model, prob.wm, np.asarray(problem.assembly.gravity, float), problem.tol,
-                              problem.backend)
-        closure = fewest.resting_closure(problem.assembly, problem.contacts, prob.wm.row_of_part)
-        group_rows = fewest.group_cut_sets(sep, closure,
-                                           t_g + fewest.GROUP_SHARE * max(end - reserve - t_g, 0.0))
-        group_seconds = time.perf_counter() - t_g
     t_h = time.perf_counter()
     # The heuristic gets at most half of what is left; the MIP the rest.
     h_end = time.perf_counter() + 0.5 * max(end - reserve - time.perf_counter(), 0.0)
@@ -462,15 +448,14 @@ def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: flo
         from .motion_cuts import MotionSeparator
 
         t_c = time.perf_counter()
-        if sep is None:
-            gv = np.asarray(problem.assembly.gravity, float)
-            sep = MotionSeparator(model, prob.wm, gv, problem.tol, problem.backend)
-            closure = fewest.resting_closure(problem.assembly, problem.contacts, prob.wm.row_of_part)
+        gv = np.asarray(problem.assembly.gravity, float)
+        sep = MotionSeparator(model, prob.wm, gv, problem.tol, problem.backend)
         cut_sets, cut_stats = fewest.motion_cut_pool(model, sep, heur, bounds, cut_sets, tie_cols,
                                                      t_c + fewest.CUT_SHARE * limit, problem.backend,
-                                                     closure=closure, group_rows=group_rows)
-        cut_stats["cut_seconds"] = time.perf_counter() - t_c + group_seconds
-        cut_stats["group_seconds"] = group_seconds
+                                                     closure=fewest.resting_closure(
+                                                         problem.assembly, problem.contacts,
+                                                         prob.wm.row_of_part))
+        cut_stats["cut_seconds"] = time.perf_counter() - t_c
         limit = end - reserve - time.perf_counter()
     if limit > budget.MIN_SOLVE_SECONDS:
         out = fewest.solve_fewest(model, heur, bounds, needy, tie_cols, limit, problem.backend,

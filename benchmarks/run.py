@@ -683,9 +683,14 @@ def bench_synthesis(sizes: list[int], profile: bool, budget: float) -> tuple[lis
                     _, prof = profile_call(run_synthesis, asm, res, between, cand, settings)
                     profiles.append(f"cProfile: synthesis {mode}, {scene}, N = {n} "
                                     f"(top functions by own time)\n{prof}")
+                lazy = use.lazy if use is not cand else None
                 row = synthesis_row(scene, n, mode, asm, res, use, t_an, t_use, syn, t_verify)
                 if use is not cand:
                     CPU["candidates"] = cpu_full
+                    # The regions built during the synthesis (left out of robust/gravity,
+                    # whose candidates are shared and left out too).
+                    row["lazy_build_seconds"] = lazy.seconds if lazy is not None else None
+                    row["cpu_lazy_build"] = lazy.cpu if lazy is not None else None
                 if mode == "gravity":
                     gravity_seconds = row["synthesis_seconds"]
                 results.append(row)
@@ -727,8 +732,9 @@ def print_targets(results: list[dict]) -> None:
 
     fixture/analyze: (analysis + candidates + gravity synthesis) / analysis;
     robust/gravity: robust synthesis / gravity synthesis (candidates and
-    analysis shared, so left out); verify/synthesis: verification / the
-    rest of the synthesis it verifies.
+    analysis shared, so left out; so are the regions a priced gravity
+    synthesis builds on its way, see :mod:`fixturing.core.face_pricing`);
+    verify/synthesis: verification / the rest of the synthesis it verifies.
     """
     ok = {(r["scene"], r["n"], r["mode"]): r for r in results
           if not r.get("skipped") and not r.get("error")}
@@ -737,10 +743,12 @@ def print_targets(results: list[dict]) -> None:
         grav = ok.get((scene, n, "gravity"))
         fixture_ratio = ((r["analysis_seconds"] + r["candidates_seconds"] + r["synthesis_seconds"])
                          / max(r["analysis_seconds"], 1e-12)) if mode == "gravity" else None
-        robust_ratio = (r["synthesis_seconds"] / max(grav["synthesis_seconds"], 1e-12)
+        robust_ratio = (r["synthesis_seconds"] / max(grav["synthesis_seconds"]
+                                                      - (grav.get("lazy_build_seconds") or 0.0), 1e-12)
                         if mode == "robust" and grav else None)
         verify_ratio = r["verify_seconds"] / max(r["synthesis_seconds"] - r["verify_seconds"], 1e-12)
-        cpu_robust = (r["cpu_synthesis"] / max(grav["cpu_synthesis"], 1e-12)
+        cpu_robust = (r["cpu_synthesis"] / max(grav["cpu_synthesis"] - (grav.get("cpu_lazy_build") or 0.0),
+                                               1e-12)
                       if mode == "robust" and grav else None)
         cpu_verify = r["cpu_verify"] / max(r["cpu_synthesis"] - r["cpu_verify"], 1e-12)
         cpu_fixture = ((r["cpu_analysis"] + r["cpu_candidates"] + r["cpu_synthesis"])

@@ -127,6 +127,7 @@ class CandidateSet:
         if self.lazy is None:
             return 0
         lz = self.lazy
+        t0, c0 = time.perf_counter(), time.process_time()
         wanted = set(keys)
         todo = [k for k in sorted(lz.pending) if (lz.pending[k][0], lz.pending[k][1].name) in wanted]
         for k in todo:
@@ -136,6 +137,8 @@ class CandidateSet:
             self.regions.extend(regs)
             self.excluded.update(excl)
             lz.built += 1
+        lz.seconds += time.perf_counter() - t0
+        lz.cpu += time.process_time() - c0
         return len(todo)
 
     def build_all(self) -> None:
@@ -157,6 +160,8 @@ class LazyFaces:
         Open planar faces the lazy set had in all (built or not).
     built : int
         Of those, faces whose regions were built.
+    seconds, cpu : float
+        Wall and process CPU seconds spent building them.
     """
 
     assembly: Assembly
@@ -169,6 +174,8 @@ class LazyFaces:
     pending: dict = field(default_factory=dict)
     faces: int = 0
     built: int = 0
+    seconds: float = 0.0
+    cpu: float = 0.0
 
 
 @dataclass

@@ -692,7 +692,7 @@ def bench_synthesis(sizes: list[int], profile: bool, budget: float) -> tuple[lis
                     row["lazy_build_seconds"] = lazy.seconds if lazy is not None else None
                     row["cpu_lazy_build"] = lazy.cpu if lazy is not None else None
                 if mode == "gravity":
-                    gravity_seconds = row["synthesis_seconds"]
+                    gravity_seconds = row["synthesis_seconds"] - (row.get("lazy_build_seconds") or 0.0)
                 results.append(row)
                 emit(f"  synthesis {scene} N={n} {mode}: {row['total_seconds']:.3f} s, "
                      f"{row['fixels']} fixels, verified {row['verified']}")

@@ -256,16 +256,18 @@ def shrunk_hulls(faces: list, settings) -> list[np.ndarray | None]:
     return out
 
 
+def _ring_area(ring: np.ndarray) -> float:
+    """Area enclosed by a closed ring of plane points (shoelace)."""
+    x, y = ring[:, 0], ring[:, 1]
+    return 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+
+
 def _shrunk_hull_one(face, settings) -> np.ndarray | None:
     """:func:`shrunk_hull` of one face of any shape."""
     ring = face.outer[hull_2d(face.outer)]
     if len(ring) < 3:
         return None
-    def area_of(r):
-        x, y = r[:, 0], r[:, 1]
-        return 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
-
-    area = area_of(face.outer) - sum(area_of(h) for h in face.holes)
+    area = _ring_area(face.outer) - sum(_ring_area(h) for h in face.holes)
     shrink = float(_shrink_distance(np.array([area]), settings)[0])
     if shrink <= 0:
         return ring

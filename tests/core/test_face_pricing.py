@@ -173,3 +173,26 @@ def test_the_shrunk_hull_of_a_face_contains_its_regions():
             # Left of every counter-clockwise edge (inside), to rounding.
             side = e[:, 0][None] * (corners[:, 1:2] - hull[:, 1][None]) - e[:, 1][None] * (corners[:, :1] - hull[:, 0][None])
             assert np.all(side >= -1e-9 * max(1.0, float(np.abs(hull).max())) ** 2)
+
+
+def test_shrunk_hull_of_odd_faces():
+    """A square with a hole shrinks by the margin of its area without the hole; a clockwise
+    L-shaped face shrinks its hull; a sliver thinner than twice the shrink has none."""
+    from fixturing.core.model import PlanarFace
+
+    z, x = (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)
+    square = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float)
+    hole = np.array([[4, 4], [6, 4], [6, 6], [4, 6]], float)
+    settings = RegionSettings(margin=0.1)
+    holed = PlanarFace(0, (0, 0, 0), z, x, None, square, [hole])
+    d = 0.1 * np.sqrt(96.0)
+    got = face_pricing.shrunk_hull(holed, settings)
+    assert got is not None and len(got) == 4
+    assert np.allclose(np.sort(got[:, 0]), [d, d, 10 - d, 10 - d], atol=1e-6)
+    ell = PlanarFace(1, (0, 0, 0), z, x, None, np.array([[0, 0], [0, 10], [4, 10], [4, 4], [10, 4], [10, 0]], float))
+    got = face_pricing.shrunk_hull(ell, settings)
+    d = 0.1 * np.sqrt(64.0)
+    assert got is not None
+    assert got[:, 0].min() == pytest.approx(d, abs=1e-6) and got[:, 1].max() == pytest.approx(10 - d, abs=1e-6)
+    sliver = PlanarFace(2, (0, 0, 0), z, x, None, np.array([[0, 0], [100, 0], [100, 1], [0, 1]], float))
+    assert face_pricing.shrunk_hull(sliver, RegionSettings(tip_radius=0.6, margin=0.0)) is None

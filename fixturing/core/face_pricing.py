@@ -213,7 +213,11 @@ def shrunk_hull(face, settings) -> np.ndarray | None:
     the convex hull of the face's outer boundary, so the regions lie in
     that hull shrunk by the same distance: its edges moved inwards
     (computed here by a hair less).  Where an edge would vanish, shapely
-    shrinks the hull.
+    shrinks the hull.  The mitre shrink of the open area removes at least
+    what a round one does (GEOS clips a mitre longer than its limit rather
+    than bevelling it, so even at a reflex corner as sharp as a slit no
+    point within the shrink distance of the hull's edges stays; tested in
+    ``tests/core/test_face_pricing_cases.py``).
 
     Parameters
     ----------

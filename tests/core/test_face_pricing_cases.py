@@ -96,3 +96,33 @@ def test_lp_over_built_regions_dearer_than_the_master_is_not_the_answer(monkeypa
     assert syn.total_force == pytest.approx(full.total_force, rel=1e-6)
     assert {(f.part, f.face) for f in syn.fixels} <= {(r.part, r.face) for r in cand.regions}
     _assert_fixel_forces_balance(asm, contacts, syn.fixels)
+
+
+@pytest.mark.parametrize("width", [1.0, 0.01, 1e-4])
+def test_regions_shrink_stays_inside_the_shrunk_hull_at_sharp_reflex_corners(width):
+    """The pricing bound needs every region inside its face's shrunk hull.  Regions are
+    the open area shrunk with mitre joins (``_face_regions``); at a reflex corner sharper
+    than the mitre limit (a slit of width ``width`` cut into the face, with a notch of
+    another part's shadow beside it) the shrink must still remove everything within the
+    shrink distance of the hull's edges."""
+    from shapely.geometry import Polygon
+
+    from fixturing.core.model import PlanarFace
+
+    outer = np.array([[0, 0], [10, 0], [10, 10], [5 + width, 10], [5, 9.5], [5 - width, 10], [0, 10]], float)
+    face = PlanarFace(0, (0, 0, 0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), None, outer)
+    settings = RegionSettings(tip_radius=0.8, margin=0.02)
+    hull = face_pricing.shrunk_hull(face, settings)
+    assert hull is not None
+    shadow = Polygon([(7, 10.5), (7.2, 6), (7.4, 10.5)])  # a sharp notch from above
+    open_poly = Polygon(outer).difference(shadow)
+    shrink = settings.tip_radius + settings.margin * np.sqrt(Polygon(outer).area)
+    eroded = open_poly.buffer(-shrink, join_style=2)
+    assert not eroded.is_empty
+    ring = np.r_[hull, hull[:1]]
+    e = np.diff(ring, axis=0)
+    normal = np.column_stack((e[:, 1], -e[:, 0])) / np.linalg.norm(e, axis=1)[:, None]  # outward (ccw)
+    for geom in getattr(eroded, "geoms", [eroded]):
+        pts = np.asarray(geom.exterior.coords)
+        assert np.all((pts - hull[None, 0]) @ normal[0] <= 1e-9)
+        assert np.all(np.einsum("pj,kj->pk", pts, normal) <= np.einsum("kj,kj->k", hull, normal) + 1e-9)

@@ -280,6 +280,7 @@ def equilibrium_forces(wm: WrenchModel, tol: Tolerances, solves: list, backend=N
     if heights is not None and up is not None and not wm.frictional and n >= sweep.SWEEP_MIN_COLUMNS:
         t0 = time.perf_counter()
         sw = sweep.sweep_forces(wm, heights, up, tol)
+        # "iterations": the parts balanced (all of them when it succeeded).
         solves.append({"lp": "force-sweep", "status": "balanced" if sw.forces is not None else "gave up",
                        "solver": "statics sweep (NNLS per part)", "seconds": time.perf_counter() - t0,
                        "iterations": sw.parts, "variables": n, "rows": wm.W.shape[0],

@@ -87,7 +87,7 @@ def part_heights(wm: WrenchModel, coms: np.ndarray, gravity: np.ndarray) -> np.n
     return np.asarray(coms, dtype=float)[np.asarray(wm.movable, dtype=int)].reshape(-1, 3) @ up
 
 
-def _part_blocks(wm: WrenchModel):
+def _part_blocks(wm: WrenchModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For every movable part (row block): its columns and their six entries on its rows.
 
     Returns ``(start, cols, vals)``: block ``k``'s columns are

@@ -372,14 +372,14 @@ def bench_analysis(sizes: list[int], profile: bool, repeat: int) -> tuple[list[d
                 mem = None
                 for _ in range(max(1, repeat if n < 10000 else 1)):
                     with PeakMemory() as pm:
-                        t0 = time.perf_counter()
+                        c0, t0 = time.process_time(), time.perf_counter()
                         run = api.analyze_path(doc)
-                        total = time.perf_counter() - t0
+                        total, cpu = time.perf_counter() - t0, time.process_time() - c0
                     mem = mem or pm
                     if best is None or total < best[1]:
-                        best = (run, total)
+                        best = (run, total, cpu)
                     del run
-                run, total = best
+                run, total, cpu = best
                 if profile and n == max(sizes):
                     # A second, untimed run under the profiler.
                     _, prof = profile_call(api.analyze_path, doc)
@@ -388,7 +388,7 @@ def bench_analysis(sizes: list[int], profile: bool, repeat: int) -> tuple[list[d
                 App.closeDocument(doc.Name)
             tm = run.analysis.timings
             row = {"scene": scene, "n": n, "parts": len(run.analysis.assembly.parts), "document_build": t_doc,
-                   **{k: float(tm.get(k, 0.0)) for k in STAGES}, "total": total,
+                   **{k: float(tm.get(k, 0.0)) for k in STAGES}, "total": total, "cpu": cpu,
                    "extraction": sum(float(tm.get(k, 0.0)) for k in STAGES[:4]),
                    "contacts": len(run.analysis.contacts), "verdict": run.analysis.verdict,
                    "expected": expected[scene], "peak_rss_mb": mem.peak_mb, "rss_rise_mb": mem.delta_mb,
@@ -402,19 +402,20 @@ def bench_analysis(sizes: list[int], profile: bool, repeat: int) -> tuple[list[d
 
 def print_analysis(results: list[dict]) -> None:
     headers = ["scene", "N", "doc build s", "read+faces s", "broad s", "narrow s", "exact s", "LPs s",
-               "total s", "contacts", "verdict", "expected", "peak MB", "rise MB"]
+               "total s", "CPU s", "contacts", "verdict", "expected", "peak MB", "rise MB"]
     rows = [[r["scene"], r["n"], r["document_build"], r["read_and_face_data"], r["broad_phase"],
-             r["narrow_phase"], r["exact_checks"], r["lp"], r["total"], r["contacts"], r["verdict"],
+             r["narrow_phase"], r["exact_checks"], r["lp"], r["total"], r.get("cpu"), r["contacts"], r["verdict"],
              r["expected"], round(r["peak_rss_mb"]), round(r["rss_rise_mb"])] for r in results]
     emit(table("Analysis through FreeCAD (document build is not part of total; peak MB = highest "
                "resident memory of the process during the run, rise MB = above its start)", headers, rows))
     emit()
     ratio_rows = _growth_rows(results, ("extraction", "read_and_face_data", "narrow_phase", "broad_phase",
-                                        "lp", "total"))
+                                        "lp", "total", "cpu"))
     if ratio_rows:
         emit(table("Growth (time ratio between sizes; linear growth = size ratio; "
-                   "extraction = read+faces + broad + narrow + exact)",
-                   ["scene", "sizes", "size ratio", "extraction", "read+faces", "narrow", "broad", "LPs", "total"],
+                   "extraction = read+faces + broad + narrow + exact; CPU: process CPU s of the whole analysis)",
+                   ["scene", "sizes", "size ratio", "extraction", "read+faces", "narrow", "broad", "LPs", "total",
+                    "CPU"],
                    ratio_rows))
         emit()
 

@@ -212,7 +212,7 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
                f"load case {k_case} of {len(problem.cases)}" if len(problem.cases) > 1 else name)
         if one is not None:
             prob, base, nr, sbase, ns = one.prob, one.base, one.nr, one.sbase, one.ns
-            res = one.lp.solve(-g)
+            res = one.solve(-g)
         elif vertex:
             prob = _Problem(problem.assembly, problem.contacts, problem.candidates, seq.fixels,
                             settings.grid_spacing)
@@ -292,7 +292,42 @@ KEPT_COST = REUSE_COST
 TIE_RAMP = 1e-4
 
 
-class _SharedCases:
+class _SplitCases:
+    """The shared LP of several load cases, in the split tie-break form on large models.
+
+    From :data:`SPLIT_SIMPLEX_MIN_REGIONS` regions on (frictionless,
+    highspy) the cases' one LP is passed to HiGHS in the form of
+    :func:`_split_form`, as a one-case LP is (:func:`_split_simplex_pays`):
+    the same optimum of each case with four rows fewer per region.  The
+    force columns keep their indices; columns added later (kept fixels)
+    come after the split's own.  :meth:`solve` maps each answer back to the
+    variables of :func:`_case_problem`.
+    """
+
+    lp: SharedMatrixLP
+
+    def _shared_lp(self, c, A_eq, A_ub, b_ub, lo, hi, backend, warm: bool) -> None:
+        self.split = _split_simplex_pays(self.prob, self.nr, backend)
+        self.n_var = len(c)
+        if self.split:
+            c, A_eq, A_ub, b_ub, self.d = _split_form(c, A_eq, A_ub, b_ub, self.base, self.nr)
+            lo, hi = np.zeros(len(c)), np.full(len(c), np.inf)
+        self.n_split = len(c)
+        self.lp = SharedMatrixLP(c, A_eq=A_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
+                                 backend=backend, warm=warm)
+
+    def solve(self, b_eq: np.ndarray) -> lp.LPResult:
+        """One load case: the shared LP for the right-hand side ``b_eq``, in the unsplit variables."""
+        res = self.lp.solve(b_eq)
+        if self.split:
+            if res.x is not None:
+                res.x = np.r_[_split_back(res.x[:self.n_split], self.n_var, self.d, self.nr),
+                              res.x[self.n_split:]]
+            res.size["method"] = "simplex, split tie-break"
+        return res
+
+
+class _SharedCases(_SplitCases):
     """The one fixel LP of every load case (only its right-hand side changes)."""
 
     def __init__(self, problem: FixelProblem, settings: SynthesisSettings):
@@ -306,8 +341,7 @@ class _SharedCases:
                                 np.arange(sbase, sbase + ns * ke)].astype(np.int32)
         self.ramp = 1.0 + TIE_RAMP * np.arange(len(self.force_cols)) / max(len(self.force_cols), 1)
         c[self.force_cols] = self.ramp
-        self.lp = SharedMatrixLP(c, A_eq=A_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
-                                 backend=problem.backend, warm=settings.warm_start)
+        self._shared_lp(c, A_eq, A_ub, b_ub, lo, hi, problem.backend, settings.warm_start)
 
     def after(self, x: np.ndarray, added: list[Fixel], threshold: float) -> None:
         """Lower the cost of the regions and samples that carry a fixel in ``x``.
@@ -320,7 +354,7 @@ class _SharedCases:
         self.lp.set_costs(self.force_cols[used], REUSE_COST * self.ramp[used])
 
 
-class _KeptCases:
+class _KeptCases(_SplitCases):
     """Seed 000's sequence (fixels of one case kept for the next) on one warm-started LP.
 
     The LP of the first case (no fixel kept) is passed to HiGHS once.  The
@@ -341,8 +375,7 @@ class _KeptCases:
         self.n_force = nr + ns * self.prob.edges
         self.n_kept = 0
         self._no_contacts: WrenchModel | None = None
-        self.lp = SharedMatrixLP(c, A_eq=A_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
-                                 backend=problem.backend, warm=True)
+        self._shared_lp(c, A_eq, A_ub, b_ub, lo, hi, problem.backend, True)
 
     def after(self, x: np.ndarray, added: list[Fixel], threshold: float) -> None:
         """Add the columns of the fixels ``added`` (``x`` and ``threshold`` are not used)."""

@@ -105,3 +105,45 @@ def test_below_the_threshold_the_fixel_lp_keeps_its_form():
     syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
     assert syn.ok
     assert all("method" not in s for s in syn.solves)
+
+
+def _robust_with_objectives(monkeypatch, asm, contacts, cand, tol):
+    """Robust synthesis, and the optimum of every warm-started LP solve (the 13 load cases
+    first, then verification's)."""
+    from fixturing.core import warmlp
+
+    objectives = []
+    real = warmlp.SharedMatrixLP.solve
+
+    def solve(self, b_eq):
+        res = real(self, b_eq)
+        objectives.append(res.objective)
+        return res
+
+    monkeypatch.setattr(warmlp.SharedMatrixLP, "solve", solve)
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust"))
+    monkeypatch.setattr(warmlp.SharedMatrixLP, "solve", real)
+    return syn, objectives
+
+
+def test_robust_load_cases_in_the_split_form_are_verified(monkeypatch):
+    """Robust mode (13 load cases on one warm-started LP, each case's fixels kept for the
+    next) with the threshold lowered: every case is solved in the split form; the first
+    case, the same LP in both forms, has the unsplit optimum (1e-6 relative); the fixture
+    is verified and holds all 13 load cases, its forces balancing the weight."""
+    _needs_highspy()
+    parts, asm, tol, contacts, cand = _scene(6)
+    unsplit, obj0 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol)
+    assert unsplit.ok, unsplit.message
+    cases = [s for s in unsplit.solves if s["lp"] != "gravity-forces"]
+    assert len(cases) == 13 and all(s.get("method") is None for s in cases)
+
+    monkeypatch.setattr(fixel_lp, "SPLIT_SIMPLEX_MIN_REGIONS", 1)
+    syn, obj1 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol)
+    assert syn.ok, syn.message
+    split = [s for s in syn.solves if s["lp"] != "gravity-forces"]
+    assert [s["lp"] for s in split] == [s["lp"] for s in cases]
+    assert all(s.get("method") == SPLIT for s in split)
+    assert obj1[0] == pytest.approx(obj0[0], rel=1e-6)
+    assert syn.verification.cases_held == syn.verification.cases_total == 13
+    _assert_fixel_forces_balance(asm, contacts, syn.fixels)

@@ -666,7 +666,8 @@ def bench_synthesis(sizes: list[int], profile: bool, budget: float) -> tuple[lis
                                                          settings.margin, settings.loads, None,
                                                          sum(len(asm.parts[i].planar_faces) for i in asm.movable)):
                     # As run_fixture does: regions only on the faces the LP's duals do not price out.
-                    use, t_use, cpu_full = *lazy_candidates(asm, res, between), CPU["candidates"]
+                    cpu_full = CPU["candidates"]  # the full set's (lazy_candidates overwrites it)
+                    use, t_use = lazy_candidates(asm, res, between)
                 t0 = time.perf_counter()
                 try:
                     syn, t_verify = run_synthesis(asm, res, between, use, settings)

@@ -119,6 +119,20 @@ def pricing_applies(assembly: Assembly, mode: str, fewest: bool, form: str, elem
     friction anywhere (parts and fixels), HiGHS through highspy (row
     duals), and at least :data:`PRICING_MIN_FACES` planar faces of
     movable parts (``open_faces``).
+
+    Parameters
+    ----------
+    assembly : Assembly
+    mode, fewest, form, elements, margin, loads
+        The fixture's synthesis settings (``SynthesisSettings`` fields).
+    backend : str or None
+        LP backend.
+    open_faces : int
+        Planar faces of the movable parts.
+
+    Returns
+    -------
+    bool
     """
     return (mode == "gravity" and not fewest and form == "parametric"
             and tuple(elements) == ("point",) and margin == 0 and not loads
@@ -233,7 +247,18 @@ def shrunk_hull(face, settings) -> np.ndarray | None:
 
 
 def shrunk_hulls(faces: list, settings) -> list[np.ndarray | None]:
-    """:func:`shrunk_hull` of many faces, the convex faces without holes in one vector pass."""
+    """:func:`shrunk_hull` of many faces, the convex faces without holes in one vector pass.
+
+    Parameters
+    ----------
+    faces : list of PlanarFace
+    settings : RegionSettings
+
+    Returns
+    -------
+    list of (k, 2) array or None
+        Per face, as :func:`shrunk_hull`.
+    """
     out: list[np.ndarray | None] = [None] * len(faces)
     by_count: dict[int, list[int]] = {}
     for k, f in enumerate(faces):

@@ -199,7 +199,8 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
     seq = LPSequence()
     vertex = settings.form == "vertex"
     lazy = problem.candidates.lazy is not None
-    if lazy and (vertex or settings.fewest or len(problem.cases) != 1 or not problem.assembly.frictionless):
+    if lazy and (vertex or settings.fewest or len(problem.cases) != 1 or not problem.assembly.frictionless
+                 or settings.tie_break < 0):  # the pricing bound needs tie-break costs >= 0
         problem.candidates.build_all()  # only the one-case frictionless LP prices faces
         lazy = False
     one = None

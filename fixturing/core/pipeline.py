@@ -489,6 +489,8 @@ def run_fixture(assembly: Assembly, options: FixtureOptions | None = None, *,
         res.warnings.append(cand.thinned)
 
     def advice(unheld: list[int]) -> list[str]:
+        if cand.lazy is not None:
+            cand.build_all()  # the reasons of faces never built (the advice names them)
         clr = options.regions.clearance
         used = clr if clr > 0 else 0.5 * typical_size(res.assembly)
         return no_fixture_advice(res.assembly, between, res.tolerances.gap, options.regions,

@@ -122,7 +122,18 @@ class CandidateSet:
         """Build the regions of the pending faces ``keys`` (``(part, face name)``).
 
         The new regions are appended (the indices of the regions already
-        built stay valid), in face order.  Returns the number of faces built.
+        built stay valid), in face order.
+
+        Parameters
+        ----------
+        keys : iterable of (int, str)
+            Part index and face name of each face to build (faces not
+            pending are ignored).
+
+        Returns
+        -------
+        int
+            The number of faces built.
         """
         if self.lazy is None:
             return 0

@@ -73,10 +73,11 @@ class Tolerances:
         dropped (a body of revolution needs no hold about its axis).
     reduced_cost : float
         Column generation over faces (:mod:`fixturing.core.face_pricing`):
-        a face whose polygon's vertices all price above ``-reduced_cost``
-        (the reduced cost of a unit fixel force, which costs 1) is left
-        unbuilt; the answer is then optimal to within this fraction of its
-        total force.  HiGHS' dual feasibility tolerance.
+        the master LP's duals must price every vertex of every face left
+        unbuilt at ``>= -reduced_cost`` (the reduced cost of a unit fixel
+        force, which costs 1; else every face is built), and the LP over the
+        built regions is the answer when it is within this fraction of the
+        master's optimum.  HiGHS' dual feasibility tolerance.
     region_slack : float
         Verification accepts a fixel this fraction of its part's size (a
         part smaller than 1 mm counts as 1 mm) outside its region's boundary.

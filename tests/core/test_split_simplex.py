@@ -107,7 +107,7 @@ def test_below_the_threshold_the_fixel_lp_keeps_its_form():
     assert all("method" not in s for s in syn.solves)
 
 
-def _robust_with_objectives(monkeypatch, asm, contacts, cand, tol):
+def _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, shared: bool):
     """Robust synthesis, and the optimum of every warm-started LP solve (the 13 load cases
     first, then verification's)."""
     from fixturing.core import warmlp
@@ -121,25 +121,27 @@ def _robust_with_objectives(monkeypatch, asm, contacts, cand, tol):
         return res
 
     monkeypatch.setattr(warmlp.SharedMatrixLP, "solve", solve)
-    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust"))
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust", shared_cases=shared))
     monkeypatch.setattr(warmlp.SharedMatrixLP, "solve", real)
     return syn, objectives
 
 
-def test_robust_load_cases_in_the_split_form_are_verified(monkeypatch):
-    """Robust mode (13 load cases on one warm-started LP, each case's fixels kept for the
-    next) with the threshold lowered: every case is solved in the split form; the first
+@pytest.mark.parametrize("shared", [False, True])
+def test_robust_load_cases_in_the_split_form_are_verified(monkeypatch, shared):
+    """Robust mode (13 load cases on one warm-started LP: each case's fixels kept for the
+    next, or with ``shared_cases`` one LP whose used regions get cheaper) with the
+    threshold lowered: every case is solved in the split form; the first
     case, the same LP in both forms, has the unsplit optimum (1e-6 relative); the fixture
     is verified and holds all 13 load cases, its forces balancing the weight."""
     _needs_highspy()
     parts, asm, tol, contacts, cand = _scene(6)
-    unsplit, obj0 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol)
+    unsplit, obj0 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, shared)
     assert unsplit.ok, unsplit.message
     cases = [s for s in unsplit.solves if s["lp"] != "gravity-forces"]
     assert len(cases) == 13 and all(s.get("method") is None for s in cases)
 
     monkeypatch.setattr(fixel_lp, "SPLIT_SIMPLEX_MIN_REGIONS", 1)
-    syn, obj1 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol)
+    syn, obj1 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, shared)
     assert syn.ok, syn.message
     split = [s for s in syn.solves if s["lp"] != "gravity-forces"]
     assert [s["lp"] for s in split] == [s["lp"] for s in cases]

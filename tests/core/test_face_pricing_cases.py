@@ -126,3 +126,33 @@ def test_regions_shrink_stays_inside_the_shrunk_hull_at_sharp_reflex_corners(wid
         pts = np.asarray(geom.exterior.coords)
         assert np.all((pts - hull[None, 0]) @ normal[0] <= 1e-9)
         assert np.all(np.einsum("pj,kj->pk", pts, normal) <= np.einsum("kj,kj->k", hull, normal) + 1e-9)
+
+
+@pytest.mark.parametrize("width", [0.5, 1e-3])
+def test_regions_of_a_slit_plate_lie_in_their_faces_shrunk_hulls(width):
+    """The same through the region code itself: a plate on a floor, with a small box on it,
+    whose outline has a slit of width ``width`` cut 0.6 mm deep from one edge (a reflex
+    corner as sharp as the slit, nearer to the edge than the shrink distance); every
+    corner of every region ``build_candidates`` makes, with a tip radius and a margin,
+    lies in its face's shrunk hull (the polygon priced for it).  With bevelled joins in
+    the region code this fails."""
+    from fixturing.core.polyhedron import prism_part
+
+    profile = [(0, 0), (60, 0), (60, 40), (30 + width, 40), (30, 39.4), (30 - width, 40), (0, 40)]
+    parts = [box_part("Floor", (200, 200, 10), (-70, -80, -10), fixed=True),
+             prism_part("Plate", profile, 8.0),
+             box_part("Cap", (10, 10, 6), (40, 5, 8.0))]
+    asm, tol, contacts = _scene(parts)
+    for settings in (RegionSettings(tip_radius=1.2), RegionSettings(tip_radius=0.5, margin=0.02)):
+        cand = build_candidates(asm, contacts, tol.gap, settings)
+        plate = [r for r in cand.regions if asm.parts[r.part].name == "Plate"]
+        assert plate
+        for reg in plate:
+            face = asm.parts[reg.part].face_by_name(reg.face)
+            hull = face_pricing.shrunk_hull(face, settings)
+            assert hull is not None
+            e = np.roll(hull, -1, axis=0) - hull
+            corners = face.to_plane(np.array([reg.point(*st) for st in reg.polygon]))
+            side = e[:, 0][None] * (corners[:, 1:2] - hull[:, 1][None]) \
+                - e[:, 1][None] * (corners[:, :1] - hull[:, 0][None])
+            assert np.all(side >= -1e-9 * max(1.0, float(np.abs(hull).max())) ** 2)

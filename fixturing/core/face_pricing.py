@@ -44,6 +44,7 @@ from .fixels import SynthesisSettings
 from .geometry import hull_2d
 from .model import Assembly
 from .regions import CandidateSet, _ccw
+from .tolerance import Tolerances
 
 #: Planar faces of movable parts from which the gravity fixel LP of a
 #: frictionless model is solved by pricing faces.
@@ -56,10 +57,6 @@ MAX_ROUNDS = 8
 #: carry at most this share of the master's fixel force (a degenerate
 #: master often reaches its optimum with some force there).
 TRY_SHARE = 0.1
-
-#: The hull is shrunk by this fraction less than the regions are (so that
-#: it contains them whatever the rounding of the face's area).
-_SHRINK_SLACK = 1e-9
 
 
 @dataclass
@@ -193,7 +190,8 @@ def face_prices(y: np.ndarray, data) -> tuple[np.ndarray, np.ndarray]:
 
 def _shrink_distance(area: np.ndarray, settings) -> np.ndarray:
     """The regions' shrink distance for faces of these areas, by a hair less."""
-    return (settings.tip_radius + settings.margin * np.sqrt(np.maximum(area, 0.0))) * (1.0 - _SHRINK_SLACK)
+    return ((settings.tip_radius + settings.margin * np.sqrt(np.maximum(area, 0.0)))
+            * (1.0 - Tolerances.hull_shrink_slack))
 
 
 def _move_edges_in(rings: np.ndarray, shrink: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

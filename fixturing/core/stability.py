@@ -36,10 +36,6 @@ _AXES = "XYZ"
 #: Largest number of contact points whose forces are found by least squares.
 QP_MAX_POINTS = 2000
 
-#: The level certificate's residual must stay below this share of the
-#: non-level motion LP's threshold (:func:`_level_certificate`).
-CERTIFICATE_SHARE = 0.1
-
 #: Kind of a free motion that moves no material (a body of revolution
 #: turning about its own axis); reported, but it does not make a verdict
 #: neutral.
@@ -555,7 +551,7 @@ def _level_certificate(wm: WrenchModel, down: np.ndarray, backend, solves: list 
             extra.append(col)
     E = sp.csc_matrix(np.array(extra).T)
     A = sp.hstack([wm.W, E, -E], format="csc")
-    limit = CERTIFICATE_SHARE * tol.zero_work * np.abs(t).sum()
+    limit = tol.certificate_share * tol.zero_work * np.abs(t).sum()
     model = SharedMatrixLP(np.zeros(A.shape[1]), A_eq=A, backend=backend)
     for sign in (1.0, -1.0):
         res = model.solve(-sign * a)

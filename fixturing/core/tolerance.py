@@ -78,6 +78,14 @@ class Tolerances:
         force, which costs 1; else every face is built), and the LP over the
         built regions is the answer when it is within this fraction of the
         master's optimum.  HiGHS' dual feasibility tolerance.
+    hull_shrink_slack : float
+        The polygon priced for a face not built is its hull shrunk by this
+        fraction less than its regions are (so that it contains them
+        whatever the rounding of the face's area).
+    certificate_share : float
+        Verification's level certificate (a dual point of the non-level
+        motion LP) counts when its residual is below this share of that
+        LP's own threshold.
     region_slack : float
         Verification accepts a fixel this fraction of its part's size (a
         part smaller than 1 mm counts as 1 mm) outside its region's boundary.
@@ -145,6 +153,8 @@ class Tolerances:
     load_zero: float = 1e-12
     region_slack: float = 1e-6
     reduced_cost: float = 1e-7
+    hull_shrink_slack: float = 1e-9
+    certificate_share: float = 0.1
     patch_depth_factor: float = 2.0
     convexity: float = 1e-9
     max_gap_fraction: float = 0.05

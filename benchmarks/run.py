@@ -994,6 +994,11 @@ def print_friction(results: list[dict]) -> None:
         emit()
 
 
+def _write_results(out: Path, name: str, env: dict, res) -> None:
+    """Write one part's results, with the environment, to ``out/name.json``."""
+    (out / f"{name}.json").write_text(json.dumps({"environment": env, "results": res}, indent=1, default=str))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.run", description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=None,
@@ -1044,43 +1049,38 @@ def main(argv: list[str] | None = None) -> int:
             emit("Running the analysis benchmark ...")
             res, prof = bench_analysis(analysis_sizes, args.profile, args.repeat)
             profiles += prof
-            (out / "analysis.json").write_text(json.dumps({"environment": env, "results": res}, indent=1))
+            _write_results(out, "analysis", env, res)
             printers.append(lambda res=res: print_analysis(res))
     if "analysis-core" in parts:
         emit("Running the core analysis benchmark ...")
         res = bench_analysis_core(analysis_sizes)
-        (out / "analysis_core.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
-                                                           default=str))
+        _write_results(out, "analysis_core", env, res)
         printers.append(lambda res=res: print_analysis_core(res))
     if "synthesis" in parts:
         emit("Running the synthesis benchmark ...")
         res, prof = bench_synthesis(sizes, args.profile, args.budget)
         profiles += prof
-        (out / "synthesis.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
-                                                       default=str))
+        _write_results(out, "synthesis", env, res)
         printers.append(lambda res=res: print_synthesis(res))
     if "pricing" in parts:
         emit("Running the face-pricing benchmark ...")
         res = bench_pricing(sizes)
-        (out / "pricing.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
-                                                     default=str))
+        _write_results(out, "pricing", env, res)
         printers.append(lambda res=res: print_pricing(res))
     if "mip" in parts:
         emit("Running the fewest-fixel benchmark ...")
         res = bench_mip(mip_sizes, mip_limit, args.mip_compare)
-        (out / "mip.json").write_text(json.dumps({"environment": env, "results": res}, indent=1, default=str))
+        _write_results(out, "mip", env, res)
         printers.append(lambda res=res: print_mip(res))
     if "friction" in parts:
         emit("Running the friction benchmark ...")
         res = bench_friction(sizes if args.sizes or args.quick else [1000], args.repeat, args.solve_limit)
-        (out / "friction.json").write_text(json.dumps({"environment": env, "results": res}, indent=1,
-                                                      default=str))
+        _write_results(out, "friction", env, res)
         printers.append(lambda res=res: print_friction(res))
     elif "friction-synthesis" in parts:
         emit("Running the friction synthesis benchmark ...")
         res = bench_friction_synthesis(max(sizes if args.sizes or args.quick else [1000]), args.solve_limit)
-        (out / "friction_synthesis.json").write_text(json.dumps({"environment": env, "results": res},
-                                                                indent=1, default=str))
+        _write_results(out, "friction_synthesis", env, res)
         printers.append(lambda res=res: print_friction(res))
     emit()
     for p in printers:

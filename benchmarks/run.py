@@ -994,6 +994,71 @@ def print_friction(results: list[dict]) -> None:
         emit()
 
 
+def _fixel_key(syn) -> list:
+    """What a fixture shows, for an exact old/new comparison: each fixel's part, face, point and force."""
+    return [(f.part, f.face, np.asarray(f.point, float).tobytes(), f.force) for f in syn.fixels + syn.rejected]
+
+
+def bench_verify(sizes: list[int], scenes: list[str], repeat: int = 2) -> list[dict]:
+    """Verification against the synthesis it verifies, with the sweep's level certificate off and on.
+
+    One process per call, one analysis and candidate set (every face built)
+    per scene and size; then the gravity synthesis ``repeat`` times with
+    ``stability.LEVEL_SWEEP_FACTORS = ()`` (the sweep certifies nothing:
+    the two certificate LPs, as before) and as shipped, alternately; the
+    smallest CPU seconds of each are reported.  Every run's verification,
+    message and fixels must equal the first run's ("same").
+    """
+    from fixturing.core import stability
+
+    makers = {"wall+loose": wall_with_loose, "tower": lambda n: tower(n, topple=True)}
+    saved = stability.LEVEL_SWEEP_FACTORS
+    rows = []
+    for scene in scenes:
+        for n in sizes:
+            asm, res, between, cand, t_an, t_cand = prepare(makers[scene](n))
+            settings = SynthesisSettings(mode="gravity")
+            best: dict = {}
+            first = None
+            same = True
+            try:
+                for _ in range(repeat):
+                    for variant, factors in (("LP certificate", ()), ("sweep certificate", saved)):
+                        stability.LEVEL_SWEEP_FACTORS = factors
+                        syn, t_verify = run_synthesis(asm, res, between, cand, settings)
+                        key = (syn.ok, syn.message, syn.verification, _fixel_key(syn))
+                        first = key if first is None else first
+                        same = same and key == first
+                        cpu_s, cpu_v = CPU["synthesis"], CPU["verify"]
+                        if variant not in best or cpu_v < best[variant]["cpu_verify"]:
+                            best[variant] = {"scene": scene, "n": n, "variant": variant,
+                                             "cpu_synthesis": cpu_s, "cpu_verify": cpu_v,
+                                             "synthesis_seconds": syn.seconds, "verify_seconds": t_verify,
+                                             "regions": len(cand.regions), "fixels": len(syn.fixels),
+                                             "verified": bool(syn.ok)}
+            finally:
+                stability.LEVEL_SWEEP_FACTORS = saved
+            for r in best.values():
+                r["ratio"] = r["verify_seconds"] / max(r["synthesis_seconds"] - r["verify_seconds"], 1e-12)
+                r["cpu_ratio"] = r["cpu_verify"] / max(r["cpu_synthesis"] - r["cpu_verify"], 1e-12)
+                r["same"] = same
+                rows.append(r)
+                emit(f"  verify {scene} N={n} {r['variant']}: verify/synthesis {r['ratio']:.2f} "
+                     f"(CPU {r['cpu_ratio']:.2f}; verify {r['cpu_verify']:.3f} CPU s), same answers {same}")
+    return rows
+
+
+def print_verify(rows: list[dict]) -> None:
+    emit(table("Verification / the rest of the gravity synthesis, every face built, level certificate by "
+               "two LPs or by the sweep (one process; wall s, CPU s; smallest CPU of the runs)",
+               ["scene", "N", "certificate", "synthesis s", "verify s", "synthesis CPU", "verify CPU",
+                "verify/synthesis", "CPU ratio", "fixels", "verified", "same"],
+               [[r["scene"], r["n"], r["variant"], r["synthesis_seconds"], r["verify_seconds"],
+                 r["cpu_synthesis"], r["cpu_verify"], r["ratio"], r["cpu_ratio"], r["fixels"],
+                 r["verified"], r["same"]] for r in rows]))
+    emit()
+
+
 def _write_results(out: Path, name: str, env: dict, res) -> None:
     """Write one part's results, with the environment, to ``out/name.json``."""
     (out / f"{name}.json").write_text(json.dumps({"environment": env, "results": res}, indent=1, default=str))
@@ -1018,10 +1083,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3,
                     help="analysis runs per case, the fastest is reported (default 3)")
     ap.add_argument("--only", choices=["analysis", "analysis-core", "synthesis", "mip", "friction",
-                                       "friction-synthesis", "pricing"],
+                                       "friction-synthesis", "pricing", "verify"],
                     nargs="+", default=None,
                     help="run only these parts (friction-synthesis: the toppling tower part of friction; "
                          "analysis-core: the analysis scenes without FreeCAD, CPU seconds)")
+    ap.add_argument("--verify-scenes", nargs="+", choices=["wall+loose", "tower"], default=["wall+loose"],
+                    help="scenes of --only verify (default: the wall with loose bricks)")
     ap.add_argument("--profile", action="store_true", help="print cProfile listings of the largest cases")
     ap.add_argument("--out", default="out/bench", help="folder for the JSON results (default out/bench)")
     args = ap.parse_args(argv)
@@ -1067,6 +1134,11 @@ def main(argv: list[str] | None = None) -> int:
         res = bench_pricing(sizes)
         _write_results(out, "pricing", env, res)
         printers.append(lambda res=res: print_pricing(res))
+    if "verify" in parts:
+        emit("Running the verification benchmark ...")
+        res = bench_verify(sizes, args.verify_scenes)
+        _write_results(out, "verify", env, res)
+        printers.append(lambda res=res: print_verify(res))
     if "mip" in parts:
         emit("Running the fewest-fixel benchmark ...")
         res = bench_mip(mip_sizes, mip_limit, args.mip_compare)

@@ -13,7 +13,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -482,7 +482,7 @@ def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None
 
 
 def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: list | None = None,
-                       tol: Tolerances | None = None) -> bool:
+                       tol: Tolerances | None = None, heights: np.ndarray | None = None) -> bool:
     """True if some zero-work motion is not level.
 
     Level motions keep every centre of mass at its height and turn parts
@@ -496,9 +496,15 @@ def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: 
     (:func:`_level_certificate`, two force-like LPs on ``W``, a few times
     cheaper on large stacks); only when that does not certify does the
     motion LP above decide.  The certificate bounds that LP's optimum, so
-    the answer is the same.
+    the answer is the same.  With ``heights`` (frictionless; each movable
+    part's height in row order, :func:`fixturing.core.sweep.part_heights`)
+    the same certificate is first sought by the statics sweep
+    (:func:`_sweep_level_certificate`, linear in the parts), and the LPs
+    run only when it does not certify.
     """
     tol = tol or Tolerances()
+    if heights is not None and not wm.frictional and _sweep_level_certificate(wm, down, heights, solves, tol):
+        return False
     if _level_certificate(wm, down, backend, solves, tol):
         return False
     return nonlevel_motion(wm, down, backend, solves, tol) is not None
@@ -542,14 +548,7 @@ def _level_certificate(wm: WrenchModel, down: np.ndarray, backend, solves: list 
     if nq == 0 or wm.n_columns == 0:
         return False
     a, t = _nonlevel_functional(wm, down)
-    extra = [wm.g]
-    for p, axes in wm.spin_axes.items():
-        r0 = wm.row_of_part[p] + 3
-        for axis in axes:
-            col = np.zeros(nq)
-            col[r0:r0 + 3] = axis
-            extra.append(col)
-    E = sp.csc_matrix(np.array(extra).T)
+    E = sp.csc_matrix(np.array([wm.g] + _spin_columns(wm)).T)
     A = sp.hstack([wm.W, E, -E], format="csc")
     limit = tol.certificate_share * tol.zero_work * np.abs(t).sum()
     model = SharedMatrixLP(np.zeros(A.shape[1]), A_eq=A, backend=backend)
@@ -563,6 +562,78 @@ def _level_certificate(wm: WrenchModel, down: np.ndarray, backend, solves: list 
         if not np.abs(A @ x + sign * a).sum() <= limit:
             return False
     return True
+
+
+def _spin_columns(wm: WrenchModel) -> list[np.ndarray]:
+    """The columns ``S`` of the spin rows: each symmetric part's axis on its rotation rows."""
+    nq = len(wm.g)
+    out = []
+    for p, axes in wm.spin_axes.items():
+        r0 = wm.row_of_part[p] + 3
+        for axis in axes:
+            col = np.zeros(nq)
+            col[r0:r0 + 3] = axis
+            out.append(col)
+    return out
+
+
+#: Gravity's multiple in the sweep's level certificate, in units of the
+#: largest ratio ``|a_p| / |g_p|`` over the parts: the first factor whose
+#: loads the sweep balances for both signs is used.
+LEVEL_SWEEP_FACTORS = (10.0, 1000.0)
+
+
+def _sweep_level_certificate(wm: WrenchModel, down: np.ndarray, heights: np.ndarray,
+                             solves: list | None, tol: Tolerances) -> bool:
+    """The certificate of :func:`_level_certificate`, its points found by the statics sweep.
+
+    The certificate is ``W c + l g + S m = -s a + e`` with ``c >= 0`` and
+    ``|e|_1`` below the same limit, for both signs ``s``; how ``c`` is found
+    does not matter, so the LPs can be skipped whenever another method
+    finds it.  Here ``l`` is fixed at ``lam = f max_p |a_p| / |g_p|`` (the
+    non-level functional outweighed ``f`` times by gravity on every part:
+    each part's load is its weight slightly moved and scaled) and
+    :func:`fixturing.core.sweep.sweep_loads` balances the two loads
+    ``lam g + s a`` part by part from the top down on ``[W, S, -S]`` (the
+    spin columns as free pairs).  If the LP's certificate exists with some
+    ``l*``, one exists for every ``lam >= l*`` too (add ``(lam - l*)``
+    times an equilibrium of gravity), so a large enough factor loses
+    nothing but what the sweep's order cannot balance.  ``e`` is recomputed
+    here from the clipped forces and must be within the limit for both
+    signs; False means only "not certified" (the LPs then decide).
+    """
+    nq = len(wm.g)
+    if nq == 0 or wm.n_columns == 0 or len(heights) != len(wm.movable):
+        return False
+    t0 = time.perf_counter()
+    a, t = _nonlevel_functional(wm, down)
+    limit = tol.certificate_share * tol.zero_work * np.abs(t).sum()
+    spin = _spin_columns(wm)
+    A = wm.W
+    if spin:
+        S = sp.csc_matrix(np.array(spin).T)
+        A = sp.hstack([wm.W, S, -S], format="csc")
+    gp = np.linalg.norm(wm.g.reshape(-1, 6), axis=1)
+    ap = np.linalg.norm(a.reshape(-1, 6), axis=1)
+    if not np.all(gp > 0):
+        return False
+    ratio = float(np.max(ap / gp))
+    sys_wm = replace(wm, W=A)
+    up = -down / max(float(np.linalg.norm(down)), 1e-300)
+    ok = False
+    for factor in LEVEL_SWEEP_FACTORS:
+        lam = factor * ratio
+        loads = [lam * wm.g + sign * a for sign in (1.0, -1.0)]
+        forces = sweep.sweep_loads(sys_wm, loads, heights, up, tol)
+        ok = all(c is not None and np.abs(A @ c + load).sum() <= limit for c, load in zip(forces, loads))
+        if ok:
+            break
+    if solves is not None:
+        solves.append({"lp": "level-certificate-sweep", "status": "certified" if ok else "not certified",
+                       "solver": "statics sweep (NNLS per part)", "seconds": time.perf_counter() - t0,
+                       "iterations": len(wm.movable), "variables": A.shape[1], "rows": nq,
+                       "nonzeros": int(A.nnz)})
+    return ok
 
 
 def nonlevel_motion(wm: WrenchModel, down: np.ndarray, backend=None, solves: list | None = None,

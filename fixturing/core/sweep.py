@@ -141,44 +141,94 @@ def sweep_forces(wm: WrenchModel, heights: np.ndarray, up: np.ndarray, tol: Tole
     nb = len(wm.movable)
     g = wm.g
     gnorm = max(float(np.linalg.norm(g)), 1e-300)
-    part_tol = tol.lp_feasibility * gnorm / np.sqrt(max(nb, 1))
-    start, cols, vals = _part_blocks(wm)
-    c = np.full(n, np.nan)
-    order = np.argsort(-np.asarray(heights, dtype=float), kind="stable")
-    up = np.asarray(up, dtype=float)
-    widened = 0
-    for done, k in enumerate(order):
-        s, e = start[k], start[k + 1]
-        J = cols[s:e]
-        V = vals[s:e]
-        cj = c[J]
-        known = ~np.isnan(cj)
-        rhs = -g[6 * k:6 * k + 6]
-        if known.any():
-            rhs = rhs - V[known].T @ cj[known]
-        free = ~known
-        F = V[free]
-        if not len(F):
-            if np.linalg.norm(rhs) <= part_tol:
-                continue
-            return SweepResult(None, float("nan"), int(done), widened, int(wm.movable[k]))
-        fn = np.linalg.norm(F[:, :3], axis=1)
-        lift = (F[:, :3] @ up) > tol.unit_zero * np.maximum(fn, 1e-300)
-        x = None
-        if lift.any() and not lift.all():
-            xs, r = _nnls(F[lift].T, rhs)
-            if xs is not None and r <= part_tol:
-                x = np.zeros(len(F))
-                x[lift] = xs
-        if x is None:
-            x, r = _nnls(F.T, rhs)
-            if x is None or r > part_tol:
-                return SweepResult(None, float("nan"), int(done), widened, int(wm.movable[k]))
-            widened += int(lift.any() and not lift.all())
-        c[J[free]] = x
-    c = np.nan_to_num(c, nan=0.0)  # columns on no movable part's rows (none in practice)
-    c = np.maximum(c, 0.0)
+    c, done, widened, failed = _sweep(wm, [g], heights, up, tol)[0]
+    if c is None:
+        return SweepResult(None, float("nan"), done, widened, failed)
     resid = float(np.linalg.norm(wm.W @ c + g) / gnorm)
     if resid > tol.force_residual_factor * tol.lp_feasibility:
         return SweepResult(None, resid, nb, widened, None)
     return SweepResult(c, resid, nb, widened, None)
+
+
+def sweep_loads(wm: WrenchModel, loads: list[np.ndarray], heights: np.ndarray, up: np.ndarray,
+                tol: Tolerances) -> list[np.ndarray | None]:
+    """Compressive ``c`` with ``W c = -load`` for each load, by the same sweep (one pass over the parts).
+
+    Each load is swept exactly as :func:`sweep_forces` sweeps gravity (its
+    own per-part share ``lp_feasibility * |load| / sqrt(n_movable)``), but
+    without the final residual check: the caller checks the residual it
+    needs.  The matrix ``wm.W`` may have extra columns (any column on the
+    rows of one or two movable parts).
+
+    Parameters
+    ----------
+    wm : WrenchModel
+    loads : list of (6 * n_movable,) arrays
+        Scaled wrenches in the row order of ``wm`` (gravity's place).
+    heights : (n_movable,) array
+    up : (3,) array
+    tol : Tolerances
+
+    Returns
+    -------
+    list of (n_columns,) array or None
+        Per load the forces (clipped at zero), or None where the sweep gave up.
+    """
+    return [c for c, *_ in _sweep(wm, loads, heights, up, tol)]
+
+
+def _sweep(wm: WrenchModel, loads: list[np.ndarray], heights: np.ndarray, up: np.ndarray,
+           tol: Tolerances) -> list[tuple]:
+    """The sweep of every load in one pass: per load ``(c or None, parts done, widened, failed part)``."""
+    n = wm.n_columns
+    nb = len(wm.movable)
+    start, cols, vals = _part_blocks(wm)
+    order = np.argsort(-np.asarray(heights, dtype=float), kind="stable")
+    up = np.asarray(up, dtype=float)
+    m = len(loads)
+    cs = [np.full(n, np.nan) for _ in range(m)]
+    part_tol = [tol.lp_feasibility * max(float(np.linalg.norm(L)), 1e-300) / np.sqrt(max(nb, 1))
+                for L in loads]
+    widened = [0] * m
+    out: list = [None] * m
+    live = list(range(m))
+    for done, k in enumerate(order):
+        s, e = start[k], start[k + 1]
+        J = cols[s:e]
+        V = vals[s:e]
+        for i in list(live):
+            c = cs[i]
+            cj = c[J]
+            known = ~np.isnan(cj)
+            rhs = -loads[i][6 * k:6 * k + 6]
+            if known.any():
+                rhs = rhs - V[known].T @ cj[known]
+            free = ~known
+            F = V[free]
+            if not len(F):
+                if np.linalg.norm(rhs) > part_tol[i]:
+                    out[i] = (None, int(done), widened[i], int(wm.movable[k]))
+                    live.remove(i)
+                continue
+            fn = np.linalg.norm(F[:, :3], axis=1)
+            lift = (F[:, :3] @ up) > tol.unit_zero * np.maximum(fn, 1e-300)
+            x = None
+            if lift.any() and not lift.all():
+                xs, r = _nnls(F[lift].T, rhs)
+                if xs is not None and r <= part_tol[i]:
+                    x = np.zeros(len(F))
+                    x[lift] = xs
+            if x is None:
+                x, r = _nnls(F.T, rhs)
+                if x is None or r > part_tol[i]:
+                    out[i] = (None, int(done), widened[i], int(wm.movable[k]))
+                    live.remove(i)
+                    continue
+                widened[i] += int(lift.any() and not lift.all())
+            c[J[free]] = x
+        if not live:
+            return out
+    for i in live:
+        c = np.nan_to_num(cs[i], nan=0.0)  # columns on no movable part's rows (none in practice)
+        out[i] = (np.maximum(c, 0.0), nb, widened[i], None)
+    return out

@@ -22,6 +22,7 @@ from .fixels import Fixel, Verification
 from .geometry import point_in_polyhedron
 from .model import Assembly, Contact
 from .regions import CandidateSet, Region
+from .sweep import part_heights
 from .stability import NEUTRAL, STABLE, StabilityResult, analyze, nonlevel_zero_work
 from .tolerance import Tolerances
 from .warmlp import SharedMatrixLP
@@ -96,7 +97,9 @@ def verify(
     verdict = st.verdict
     ok_verdict = verdict == STABLE
     if verdict == NEUTRAL:
-        level = not nonlevel_zero_work(st.wrench, _down(assembly), backend, tol=tol)
+        coms = np.array([p.com for p in assembly.parts], dtype=float).reshape(-1, 3)
+        level = not nonlevel_zero_work(st.wrench, _down(assembly), backend, tol=tol,
+                                       heights=part_heights(st.wrench, coms, assembly.gravity))
         ok_verdict = level
         words = free_sentence(assembly, st.free, st.coupled_free)
         if level:

@@ -643,13 +643,24 @@ def error_row(scene, n, mode, asm, res, cand, t_cand, exc, seconds) -> dict:
             "synthesis_seconds": seconds, "verified": False}
 
 
-def bench_synthesis(sizes: list[int], profile: bool, budget: float) -> tuple[list[dict], list[str]]:
-    scenes = {"tower": lambda n: tower(n, topple=True), "wall+loose": wall_with_loose}
+SYNTHESIS_SCENES = {"tower": lambda n: tower(n, topple=True), "wall+loose": wall_with_loose}
+
+
+def bench_synthesis(sizes: list[int], profile: bool, budget: float, scenes: list[str] | None = None,
+                    only_modes: list[str] | None = None) -> tuple[list[dict], list[str]]:
+    """Gravity, robust (and, at the smallest size, immobilise) synthesis of each scene.
+
+    ``scenes`` and ``only_modes`` restrict the run (default: every scene of
+    :data:`SYNTHESIS_SCENES`, every mode).
+    """
     results, profiles = [], []
-    for scene, make in scenes.items():
+    for scene, make in SYNTHESIS_SCENES.items():
+        if scenes and scene not in scenes:
+            continue
         for n in sizes:
             asm, res, between, cand, t_an, t_cand = prepare(make(n))
             modes = ["gravity", "robust"] + (["immobilise"] if n == min(sizes) else [])
+            modes = [m for m in modes if not only_modes or m in only_modes]
             gravity_seconds = None
             for mode in modes:
                 if mode != "gravity" and n >= 1000 and gravity_seconds is not None:
@@ -729,6 +740,16 @@ def print_synthesis(results: list[dict]) -> None:
     print_targets(results)
 
 
+def _command_seconds(row: dict, prefix: str = "") -> float:
+    """Analysis + candidates + synthesis of a synthesis row: one ``fixture`` command on the core.
+
+    ``prefix`` ``"cpu_"`` gives process CPU seconds instead of wall seconds.
+    """
+    if prefix:
+        return row["cpu_analysis"] + row["cpu_candidates"] + row["cpu_synthesis"]
+    return row["analysis_seconds"] + row["candidates_seconds"] + row["synthesis_seconds"]
+
+
 def print_targets(results: list[dict]) -> None:
     """The synthesis targets as ratios of times measured in this run.
 
@@ -736,7 +757,11 @@ def print_targets(results: list[dict]) -> None:
     robust/gravity: robust synthesis / gravity synthesis (candidates and
     analysis shared, so left out; so are the regions a priced gravity
     synthesis builds on its way, see :mod:`fixturing.core.face_pricing`);
-    verify/synthesis: verification / the rest of the synthesis it verifies.
+    verify/synthesis: verification / the rest of the synthesis it verifies;
+    fixture robust/gravity: the whole ``fixture --mode robust`` over the
+    whole ``fixture --mode gravity`` (the issue's measure), each analysis +
+    that mode's candidate set (every face's regions for robust, the lazy set
+    of a priced gravity fixture) + synthesis, as ``run_fixture`` runs them.
     """
     ok = {(r["scene"], r["n"], r["mode"]): r for r in results
           if not r.get("skipped") and not r.get("error")}
@@ -753,18 +778,25 @@ def print_targets(results: list[dict]) -> None:
                                                1e-12)
                       if mode == "robust" and grav else None)
         cpu_verify = r["cpu_verify"] / max(r["cpu_synthesis"] - r["cpu_verify"], 1e-12)
+        whole, cpu_whole = None, None
+        if mode == "robust" and grav:
+            whole = _command_seconds(r) / max(_command_seconds(grav), 1e-12)
+            if r.get("cpu_candidates") is not None and grav.get("cpu_candidates") is not None:
+                cpu_whole = _command_seconds(r, "cpu_") / max(_command_seconds(grav, "cpu_"), 1e-12)
         cpu_fixture = ((r["cpu_analysis"] + r["cpu_candidates"] + r["cpu_synthesis"])
                        / max(r["cpu_analysis"], 1e-12)
                        if mode == "gravity" and r.get("cpu_candidates") is not None else None)
         rows.append([scene, n, mode, r["analysis_seconds"], r["candidates_seconds"], r["synthesis_seconds"],
-                     r["verify_seconds"], fixture_ratio, robust_ratio, verify_ratio, cpu_fixture, cpu_robust,
-                     cpu_verify])
+                     r["verify_seconds"], fixture_ratio, robust_ratio, whole, verify_ratio, cpu_fixture,
+                     cpu_robust, cpu_whole, cpu_verify])
     if rows:
         emit(table("Synthesis targets (ratios in this run; targets: fixture/analyze <= 2 in gravity mode, "
-                   "robust/gravity <= 3, verify/synthesis <= 0.5)",
+                   "robust/gravity <= 3, verify/synthesis <= 0.5; robust/gravity = synthesis only, "
+                   "fixture robust/gravity = analysis + candidates + synthesis of each mode)",
                    ["scene", "N", "mode", "analysis s", "cand s", "synthesis s", "verify s",
-                    "fixture/analyze", "robust/gravity", "verify/synthesis", "fixture/analyze CPU",
-                    "robust/gravity CPU", "verify/synthesis CPU"], rows))
+                    "fixture/analyze", "robust/gravity", "fixture robust/gravity", "verify/synthesis",
+                    "fixture/analyze CPU", "robust/gravity CPU", "fixture robust/gravity CPU",
+                    "verify/synthesis CPU"], rows))
         emit()
 
 
@@ -1089,6 +1121,10 @@ def main(argv: list[str] | None = None) -> int:
                          "analysis-core: the analysis scenes without FreeCAD, CPU seconds)")
     ap.add_argument("--verify-scenes", nargs="+", choices=["wall+loose", "tower"], default=["wall+loose"],
                     help="scenes of --only verify (default: the wall with loose bricks)")
+    ap.add_argument("--synthesis-scenes", nargs="+", choices=sorted(SYNTHESIS_SCENES), default=None,
+                    help="synthesis benchmark: only these scenes (default all)")
+    ap.add_argument("--synthesis-modes", nargs="+", choices=["gravity", "robust", "immobilise"], default=None,
+                    help="synthesis benchmark: only these modes (default all; the ratios need gravity)")
     ap.add_argument("--profile", action="store_true", help="print cProfile listings of the largest cases")
     ap.add_argument("--out", default="out/bench", help="folder for the JSON results (default out/bench)")
     args = ap.parse_args(argv)
@@ -1125,7 +1161,8 @@ def main(argv: list[str] | None = None) -> int:
         printers.append(lambda res=res: print_analysis_core(res))
     if "synthesis" in parts:
         emit("Running the synthesis benchmark ...")
-        res, prof = bench_synthesis(sizes, args.profile, args.budget)
+        res, prof = bench_synthesis(sizes, args.profile, args.budget, args.synthesis_scenes,
+                                    args.synthesis_modes)
         profiles += prof
         _write_results(out, "synthesis", env, res)
         printers.append(lambda res=res: print_synthesis(res))

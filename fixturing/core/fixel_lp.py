@@ -314,8 +314,11 @@ class _SplitCases:
             c, A_eq, A_ub, b_ub, self.d = _split_form(c, A_eq, A_ub, b_ub, self.base, self.nr)
             lo, hi = np.zeros(len(c)), np.full(len(c), np.inf)
         self.n_split = len(c)
+        # The split (large) LP's warm re-solves without HiGHS' cost
+        # perturbation: the tie ramp already spreads the force costs
+        # (warmlp.WARM_COST_PERTURBATION); smaller LPs keep their pivot path.
         self.lp = SharedMatrixLP(c, A_eq=A_eq, A_ub=A_ub, b_ub=b_ub, lb=lo, ub=hi,
-                                 backend=backend, warm=warm)
+                                 backend=backend, warm=warm, perturb=not self.split)
 
     def solve(self, b_eq: np.ndarray) -> lp.LPResult:
         """One load case: the shared LP for the right-hand side ``b_eq``, in the unsplit variables."""

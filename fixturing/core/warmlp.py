@@ -26,6 +26,20 @@ from . import budget, lp
 WARM_EDGE_WEIGHTS = 1
 
 
+#: HiGHS' dual cost perturbation (multiplier of its default) in the warm
+#: re-solves of a :class:`SharedMatrixLP` made with ``perturb=False``.  The
+#: dual simplex perturbs the costs against dual degeneracy, and after the
+#: perturbed optimum it removes them and cleans up by primal simplex; from a
+#: warm basis that is dual infeasible (new columns cheaper than the basis
+#: prices them) it also runs a dual phase 1 on the perturbed costs.  The
+#: robust fixel LP's force costs already differ column by column (the tie
+#: ramp), so the perturbation only costs pivots there: replaying the
+#: recorded LPs of the 1000-box toppling tower's robust fixture, the twelve
+#: warm re-solves took 124 070 dual simplex iterations and 20.0 CPU s with
+#: it, 90 596 and 12.3 s without (the same optimal value in every case).
+WARM_COST_PERTURBATION = 0.0
+
+
 class SharedMatrixLP:
     """Minimise ``c @ x`` s.t. ``A_eq x = b``, ``A_ub x <= b_ub``, bounds; ``b`` varies.
 
@@ -42,10 +56,16 @@ class SharedMatrixLP:
         Keep one HiGHS model and warm-start it (highspy only).
     time_limit : float, optional
         Seconds per solve.
+    perturb : bool
+        Let HiGHS perturb the costs in the warm re-solves (its default).
+        ``False`` for an LP whose force costs are already spread so that
+        no two force columns cost the same
+        (:data:`fixturing.core.fixel_lp.TIE_RAMP`): see
+        :data:`WARM_COST_PERTURBATION`.
     """
 
     def __init__(self, c, *, A_eq, A_ub=None, b_ub=None, lb=None, ub=None, backend=None,
-                 warm: bool = True, time_limit: float | None = None):
+                 warm: bool = True, time_limit: float | None = None, perturb: bool = True):
         self.c = np.asarray(c, dtype=float).copy()
         self.A_eq = sp.csr_matrix(A_eq)
         self.A_ub = None if A_ub is None else sp.csr_matrix(A_ub)
@@ -59,6 +79,7 @@ class SharedMatrixLP:
         self._h = None
         self._b = np.zeros(self.A_eq.shape[0])
         self.solves = 0
+        self.perturb = bool(perturb)
 
     @property
     def n_eq(self) -> int:
@@ -119,6 +140,8 @@ class SharedMatrixLP:
             # robust: the twelve later cases took about the same number of
             # pivots in half the CPU time).
             self._h.setOptionValue("simplex_dual_edge_weight_strategy", WARM_EDGE_WEIGHTS)
+            if not self.perturb:
+                self._h.setOptionValue("dual_simplex_cost_perturbation_multiplier", WARM_COST_PERTURBATION)
         limit = lp._effective_time_limit(self.time_limit)
         # The same limit a fresh solve would get (and never past the run's deadline).
         nnz = int(self.A_eq.nnz + (0 if self.A_ub is None else self.A_ub.nnz))
@@ -186,4 +209,4 @@ class SharedMatrixLP:
         return res
 
 
-__all__ = ["SharedMatrixLP", "WARM_EDGE_WEIGHTS"]
+__all__ = ["SharedMatrixLP", "WARM_COST_PERTURBATION", "WARM_EDGE_WEIGHTS"]

@@ -149,3 +149,41 @@ def test_robust_load_cases_in_the_split_form_are_verified(monkeypatch, shared):
     assert obj1[0] == pytest.approx(obj0[0], rel=1e-6)
     assert syn.verification.cases_held == syn.verification.cases_total == 13
     _assert_fixel_forces_balance(asm, contacts, syn.fixels)
+
+
+def test_split_robust_cases_without_cost_perturbation_keep_every_optimum(monkeypatch):
+    """The split robust LP's warm re-solves run without HiGHS' cost perturbation
+    (``warmlp.WARM_COST_PERTURBATION``): with the threshold lowered, every one of the 13
+    load cases reaches the optimum it has with HiGHS' default perturbation (1e-6
+    relative), the fixture is verified, holds all 13 cases and balances the weight.
+    Below the threshold the shared LP keeps the default (its pivot path and answers)."""
+    from fixturing.core import warmlp
+
+    _needs_highspy()
+    parts, asm, tol, contacts, cand = _scene(6)
+    made = []
+    real_init = warmlp.SharedMatrixLP.__init__
+
+    def init(self, *a, **kw):
+        real_init(self, *a, **kw)
+        made.append(self)
+
+    monkeypatch.setattr(warmlp.SharedMatrixLP, "__init__", init)
+    synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust"))
+    assert made and made[0].perturb  # the fixel LP below the threshold: HiGHS' default
+
+    monkeypatch.setattr(fixel_lp, "SPLIT_SIMPLEX_MIN_REGIONS", 1)
+    made.clear()
+    monkeypatch.setattr(warmlp, "WARM_COST_PERTURBATION", 1.0)  # HiGHS' default multiplier
+    perturbed, obj0 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, False)
+    assert not made[0].perturb
+    monkeypatch.setattr(warmlp, "WARM_COST_PERTURBATION", 0.0)
+    plain, obj1 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, False)
+    h = made[-2]._h  # the fixel LP's model (the last one made is verification's)
+    assert h is not None and h.getOptionValue("dual_simplex_cost_perturbation_multiplier")[1] == 0.0
+    assert perturbed.ok and plain.ok, (perturbed.message, plain.message)
+    n_cases = len([s for s in plain.solves if s["lp"] != "gravity-forces"])
+    assert n_cases == 13
+    assert obj1[:n_cases] == pytest.approx(obj0[:n_cases], rel=1e-6)
+    assert plain.verification.cases_held == plain.verification.cases_total == 13
+    _assert_fixel_forces_balance(asm, contacts, plain.fixels)

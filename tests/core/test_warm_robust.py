@@ -146,3 +146,31 @@ def test_each_warm_solve_gets_its_own_time_limit():
     assert last.status == lp.OPTIMAL, last.detail
     assert last.iterations > 0
     np.testing.assert_allclose(A @ last.x, rhs[3], atol=1e-7 * np.abs(rhs[3]).max())
+
+
+def test_shared_matrix_lp_without_cost_perturbation_matches_fresh_solves():
+    """``perturb=False`` (the warm re-solves without HiGHS' cost perturbation) on a
+    random LP with distinct costs, new right-hand sides and added columns: the same
+    optima as fresh solves."""
+    rng = np.random.default_rng(11)
+    m, n = 40, 160
+    A = rng.random((m, n))
+    c = 1.0 + rng.random(n)
+    model = SharedMatrixLP(c, A_eq=A, perturb=False)
+    if not model.warm:
+        pytest.skip("warm start needs highspy")
+    cols = []
+    for k in range(5):
+        b = A @ rng.random(n)
+        if k == 3:
+            extra = rng.random((m, 7))
+            cols.append((extra, 0.1 + rng.random(7)))
+            model.add_columns(extra, cols[-1][1])
+        res = model.solve(b)
+        A_all = np.hstack([A] + [e for e, _ in cols])
+        c_all = np.r_[c, *[cc for _, cc in cols]]
+        fresh = lp.solve(c_all, A_eq=A_all, b_eq=b)
+        assert res.status == fresh.status == lp.OPTIMAL
+        assert res.objective == pytest.approx(fresh.objective, rel=1e-9)
+        assert np.abs(A_all @ res.x - b).max() <= 1e-7 * np.abs(b).max()
+    assert model._h.getOptionValue("dual_simplex_cost_perturbation_multiplier")[1] == 0.0

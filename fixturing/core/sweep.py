@@ -4,7 +4,10 @@ The force LP (``W c = -g``, ``c >= 0``) of a large stack costs far more than
 linear time in the simplex.  For the common case, parts resting on parts
 below, a compressive equilibrium can be built one part at a time instead:
 
-1. visit the movable parts from the highest to the lowest along gravity;
+1. visit the movable parts in support order: a part before every part it
+   rests on (a column between them that pushes it up), and among the parts
+   free to go next the highest along gravity first; a cycle of supports is
+   broken at its highest part (:func:`support_order`);
 2. the columns between the part and parts already visited have their forces
    fixed (they were solved when the other part was visited); they load the
    part like its weight does;
@@ -28,6 +31,7 @@ number of parts and contact points.
 
 from __future__ import annotations
 
+import heapq
 from dataclasses import dataclass
 
 import numpy as np
@@ -108,6 +112,87 @@ def _part_blocks(wm: WrenchModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return start, (uniq % W.shape[1]).astype(int), vals
 
 
+def _lifts(vals: np.ndarray, up: np.ndarray, tol: Tolerances) -> np.ndarray:
+    """Whether each entry's force (its first three values) pushes its part up."""
+    fn = np.linalg.norm(vals[:, :3], axis=1)
+    return (vals[:, :3] @ up) > tol.unit_zero * np.maximum(fn, 1e-300)
+
+
+def support_order(start: np.ndarray, cols: np.ndarray, vals: np.ndarray, heights: np.ndarray,
+                  up: np.ndarray, tol: Tolerances) -> np.ndarray:
+    """Order in which the sweep visits the movable parts.
+
+    A part that a column pushes up rests on the other part of that column,
+    so it comes first: its forces on that column are then known when the
+    supporting part is balanced.  Among the parts whose every load is known
+    the highest centre of mass goes first, which is the plain height order
+    whenever every part rests only on lower ones (towers, walls: the same
+    order, and forces, as sorting by height).  A part resting on a part with
+    a higher centre of mass (a box on the foot of an L-shaped bracket) is
+    visited before it all the same.  Supports that form a cycle have no such
+    order; the highest part not yet visited is then taken, and the sweep
+    may give up there (the LP decides).
+
+    Parameters
+    ----------
+    start, cols, vals : arrays
+        The blocks of :func:`_part_blocks`: block ``k``'s columns are
+        ``cols[start[k]:start[k + 1]]`` with their six entries ``vals``.
+    heights : (n_movable,) array
+        Height of each movable part (:func:`part_heights`).
+    up : (3,) array
+        Unit vector against gravity.
+    tol : Tolerances
+        ``unit_zero`` decides whether a column pushes a part up.
+
+    Returns
+    -------
+    (n_movable,) int array
+        Row blocks in visiting order.
+    """
+    nb = len(start) - 1
+    heights = np.asarray(heights, dtype=float)
+    block = np.repeat(np.arange(nb), np.diff(start))
+    lift = _lifts(vals, np.asarray(up, dtype=float), tol)
+    # Columns on two movable parts: the entry that lifts its part points to the other.
+    by_col = np.argsort(cols, kind="stable")
+    c_sorted = cols[by_col]
+    pair = np.flatnonzero(c_sorted[1:] == c_sorted[:-1])
+    e1, e2 = by_col[pair], by_col[pair + 1]
+    src = np.r_[block[e1][lift[e1]], block[e2][lift[e2]]]
+    dst = np.r_[block[e2][lift[e1]], block[e1][lift[e2]]]
+    keep = src != dst
+    src, dst = src[keep], dst[keep]
+    indeg = np.bincount(dst, minlength=nb)
+    order_e = np.argsort(src, kind="stable")
+    succ_start = np.searchsorted(src[order_e], np.arange(nb + 1))
+    succ = dst[order_e]
+    by_height = np.argsort(-heights, kind="stable")
+    rank = np.empty(nb, dtype=int)
+    rank[by_height] = np.arange(nb)
+    heap = [int(rank[k]) for k in np.flatnonzero(indeg == 0)]
+    heapq.heapify(heap)
+    visited = np.zeros(nb, dtype=bool)
+    order = np.empty(nb, dtype=int)
+    next_highest = 0
+    for n_done in range(nb):
+        while heap and visited[by_height[heap[0]]]:
+            heapq.heappop(heap)
+        if heap:
+            k = int(by_height[heapq.heappop(heap)])
+        else:  # a cycle of supports: break it at its highest part
+            while visited[by_height[next_highest]]:
+                next_highest += 1
+            k = int(by_height[next_highest])
+        visited[k] = True
+        order[n_done] = k
+        for m in succ[succ_start[k]:succ_start[k + 1]]:
+            indeg[m] -= 1
+            if indeg[m] == 0 and not visited[m]:
+                heapq.heappush(heap, int(rank[m]))
+    return order
+
+
 def _nnls(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray | None, float]:
     """``min |A x - b|, x >= 0``; ``(None, inf)`` when SciPy's solver stops at its iteration limit."""
     try:
@@ -124,7 +209,8 @@ def sweep_forces(wm: WrenchModel, heights: np.ndarray, up: np.ndarray, tol: Tole
     wm : WrenchModel
         Frictionless (one column per contact point).
     heights : (n_movable,) array
-        Height of each movable part in row order (:func:`part_heights`).
+        Height of each movable part in row order (:func:`part_heights`);
+        with the supports it gives the visiting order (:func:`support_order`).
     up : (3,) array
         Unit vector against gravity.
     tol : Tolerances
@@ -183,8 +269,8 @@ def _sweep(wm: WrenchModel, loads: list[np.ndarray], heights: np.ndarray, up: np
     n = wm.n_columns
     nb = len(wm.movable)
     start, cols, vals = _part_blocks(wm)
-    order = np.argsort(-np.asarray(heights, dtype=float), kind="stable")
     up = np.asarray(up, dtype=float)
+    order = support_order(start, cols, vals, heights, up, tol)
     m = len(loads)
     cs = [np.full(n, np.nan) for _ in range(m)]
     part_tol = [tol.lp_feasibility * max(float(np.linalg.norm(L)), 1e-300) / np.sqrt(max(nb, 1))
@@ -210,8 +296,7 @@ def _sweep(wm: WrenchModel, loads: list[np.ndarray], heights: np.ndarray, up: np
                     out[i] = (None, int(done), widened[i], int(wm.movable[k]))
                     live.remove(i)
                 continue
-            fn = np.linalg.norm(F[:, :3], axis=1)
-            lift = (F[:, :3] @ up) > tol.unit_zero * np.maximum(fn, 1e-300)
+            lift = _lifts(F, up, tol)
             x = None
             if lift.any() and not lift.all():
                 xs, r = _nnls(F[lift].T, rhs)

@@ -150,3 +150,59 @@ def test_sweep_gives_up_on_a_part_it_cannot_balance(phys):
     assert res.forces is None
     assert asm.parts[res.failed_part].name == "Box0"
     assert res.parts == 2  # the two boxes above were balanced before it gave up
+
+
+def test_box_on_the_foot_of_an_l_bracket_is_visited_first(phys, monkeypatch):
+    """A box resting on the foot of an L-shaped bracket whose centre of mass is higher.
+
+    Sorted by height the bracket would come first, balanced by the floor
+    alone, and the box would then find its only support already settled at
+    zero force.  In support order the box goes first: the foot carries the
+    box's weight and the floor the weight of both.
+    """
+    bracket = phys.prism_xz("Bracket", [(0, 0), (50, 0), (50, 10), (10, 10), (10, 100), (0, 100)],
+                            0.0, 30.0)
+    box = box_part("Box", (30.0, 20.0, 10.0), (15.0, 5.0, 10.0))
+    floor = box_part("Floor", (400, 400, 10), (-200, -200, -10), fixed=True)
+    parts = [floor, bracket, box]
+    assert bracket.com[2] > box.com[2]  # height order alone would take the bracket first
+    lp_run, sw_run = both_paths(phys, monkeypatch, parts)
+    rec = sw_run.stability.solves[0]
+    assert rec["lp"] == "force-sweep" and rec["status"] == "balanced" and rec["widened"] == 0
+    phys.check_equilibrium(sw_run, rtol=1e-9)
+    asm = sw_run.assembly
+    on_foot = sum(f.sum() for ct, f in zip(sw_run.contacts, sw_run.contact_forces())
+                  if {asm.parts[ct.a].name, asm.parts[ct.b].name} == {"Bracket", "Box"})
+    assert on_foot == pytest.approx(box.mass * phys.G, rel=1e-9)
+    assert floor_load(sw_run) == pytest.approx((box.mass + bracket.mass) * phys.G, rel=1e-9)
+    assert sw_run.verdict == lp_run.verdict
+    assert free_words(sw_run) == free_words(lp_run)
+
+
+def _blocks(entries, nb):
+    """``(start, cols, vals)`` of :func:`sweep._part_blocks` from ``(block, column, lifts)`` triples."""
+    entries = sorted(entries)
+    start = np.searchsorted([e[0] for e in entries], np.arange(nb + 1))
+    cols = np.array([e[1] for e in entries])
+    vals = np.array([[0.0, 0.0, 1.0 if e[2] else -1.0, 0.0, 0.0, 0.0] for e in entries])
+    return start, cols, vals
+
+
+def test_support_order_puts_a_part_before_its_supports_and_breaks_cycles():
+    from fixturing.core.tolerance import Tolerances
+
+    up, tol = np.array([0.0, 0.0, 1.0]), Tolerances()
+    # Part 0 (lowest) rests on part 1 (highest), which rests on part 2; part 3 on the floor only.
+    start, cols, vals = _blocks([(0, 0, True), (1, 0, False), (1, 1, True), (2, 1, False),
+                                 (3, 2, True)], 4)
+    heights = np.array([1.0, 5.0, 3.0, 4.0])
+    assert list(sweep.support_order(start, cols, vals, heights, up, tol)) == [3, 0, 1, 2]
+    # Without supports between them the parts go by height, highest first (ties by row order).
+    start, cols, vals = _blocks([(k, k, True) for k in range(4)], 4)
+    heights = np.array([2.0, 7.0, 2.0, 9.0])
+    assert list(sweep.support_order(start, cols, vals, heights, up, tol)) == [3, 1, 0, 2]
+    # A cycle 0 -> 1 -> 2 -> 0 is broken at its highest part (1); the rest follows the supports.
+    start, cols, vals = _blocks([(0, 0, True), (1, 0, False), (1, 1, True), (2, 1, False),
+                                 (2, 2, True), (0, 2, False)], 3)
+    heights = np.array([1.0, 3.0, 2.0])
+    assert list(sweep.support_order(start, cols, vals, heights, up, tol)) == [1, 2, 0]

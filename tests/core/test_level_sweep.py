@@ -157,12 +157,16 @@ def test_a_turn_about_a_tilted_axis_is_refused_and_the_motion_lp_finds_it():
     assert nonlevel_motion(wm, DOWN, tol=tol) is not None
 
 
-def test_an_order_the_sweep_cannot_balance_is_refused_and_the_lps_decide(tower_fixture):
+def test_an_order_the_sweep_cannot_balance_is_refused_and_the_lps_decide(tower_fixture, monkeypatch):
     """Visited from the bottom up, a box's load from above is unknown when its support is
     solved: the sweep gives up and the LP certificate says "level", as without the sweep."""
     asm, tol, contacts, cand, syn = tower_fixture
     wm = with_fixels(asm, None, contacts, syn.fixels)
     upside_down = -_heights(asm, wm)
+    # The supports decide the order (the heights only break ties): wrong heights still balance.
+    assert _sweep_level_certificate(wm, DOWN, upside_down, None, tol)
+    monkeypatch.setattr(sweep, "support_order",
+                        lambda start, cols, vals, heights, up, tol: np.argsort(-heights, kind="stable"))
     assert not _sweep_level_certificate(wm, DOWN, upside_down, None, tol)
     solves: list = []
     assert not nonlevel_zero_work(wm, DOWN, solves=solves, tol=tol, heights=upside_down)

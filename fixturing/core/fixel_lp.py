@@ -1034,10 +1034,10 @@ def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: floa
     slack = 0.5 * (tol or Tolerances()).region_slack
     smp_force = x[sbase:sbase + ns * ke].reshape(ns, ke).sum(1) if ns else np.zeros(0)
     cmax = max(float(np.max(x[base:base + nr], initial=0)), float(np.max(smp_force, initial=0)), 1e-300)
-    for k, reg in enumerate(prob.regions):
+    # Only the regions that carry a fixel are visited (the others: ck <= threshold * cmax).
+    for k in np.flatnonzero(~(x[base:base + nr] <= threshold * cmax)):
+        reg = prob.regions[k]
         ck = x[base + k]
-        if ck <= threshold * cmax:
-            continue
         s = x[base + nr + k] / ck * prob.L
         t = x[base + 2 * nr + k] / ck * prob.L
         if not reg.contains(s, t, slack * max(prob.assembly.parts[reg.part].size, 1.0)):
@@ -1254,36 +1254,45 @@ def _joint_start(wm, owner: np.ndarray, fcols: np.ndarray, cases, n_start: int, 
 
 
 def _merge_new(new: list[Fixel], kept: list[Fixel], tol: Tolerances) -> list[Fixel]:
-    """The fixels of ``new`` that do not repeat one of ``kept`` (or each other).
+    """The fixels of ``new`` that do not repeat one of ``kept`` (or an earlier one of ``new``).
 
-    Two fixels are the same when their points lie within the gap and their
-    normals agree; a grid of cells of the gap's size finds the neighbours.
+    Two fixels are the same when their points lie within the gap
+    (``norm(p - q) <= gap``) and their normals agree (``n . m >
+    same_normal_cos``); ``new`` is taken in order, each fixel compared with
+    ``kept`` and with the new fixels taken before it.  A k-d tree with a
+    radius a little larger than the gap finds the candidate pairs, and each
+    is decided by exactly those two tests: the same answer as comparing
+    every pair, in time about linear in the fixels (the robust sequence of a
+    1000-box tower keeps 8 800 fixels).
     """
-    cell = max(tol.gap, 1e-12)
-    grid: dict[tuple, list[Fixel]] = {}
+    if not new:
+        return []
+    from scipy.spatial import cKDTree
 
-    def key(p):
-        return tuple(np.floor(p / cell).astype(np.int64))
+    gap = float(tol.gap)
+    # Candidate pairs: a relative margin over the tree's own distance arithmetic.
+    radius = max(gap, 1e-12) * (1.0 + 1e-6)
 
-    def near(f) -> bool:
-        kx, ky, kz = key(f.point)
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                for dz in (-1, 0, 1):
-                    for g in grid.get((kx + dx, ky + dy, kz + dz), ()):
-                        if (np.linalg.norm(f.point - g.point) <= tol.gap
-                                and f.normal @ g.normal > tol.same_normal_cos):
-                            return True
-        return False
+    def same(f: Fixel, g: Fixel) -> bool:
+        return bool(np.linalg.norm(f.point - g.point) <= gap and f.normal @ g.normal > tol.same_normal_cos)
 
-    for f in kept:
-        grid.setdefault(key(f.point), []).append(f)
+    pts = np.array([f.point for f in new], dtype=float).reshape(-1, 3)
+    repeats = np.zeros(len(new), dtype=bool)
+    if kept:
+        tree = cKDTree(np.array([g.point for g in kept], dtype=float).reshape(-1, 3))
+        for i, near in enumerate(tree.query_ball_point(pts, radius)):
+            repeats[i] = any(same(new[i], kept[j]) for j in near)
+    earlier: dict[int, list[int]] = {}
+    if len(new) > 1:
+        for a, b in cKDTree(pts).query_pairs(radius):
+            earlier.setdefault(max(a, b), []).append(min(a, b))
+    taken = np.zeros(len(new), dtype=bool)
     out = []
-    for f in new:
-        if near(f):
+    for i, f in enumerate(new):
+        if repeats[i] or any(taken[j] and same(f, new[j]) for j in earlier.get(i, ())):
             continue
+        taken[i] = True
         out.append(f)
-        grid.setdefault(key(f.point), []).append(f)
     return out
 
 

@@ -258,22 +258,30 @@ def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: li
 
 
 def _points_in_boxes(points: np.ndarray, boxes: np.ndarray, margin: float) -> list[np.ndarray]:
-    """Per point, the indices of the boxes that hold it when shrunk by ``margin``.
+    """Per point, the indices (ascending) of the boxes that hold it when shrunk by ``margin``.
 
-    The boxes are sorted by their lower x corner; each point is compared
-    only with the boxes that start at or left of it.
+    The points are sorted by x; each box is compared only with the points
+    of its x slab (found by bisection), all of them at once, so the work is
+    the number of (point, box) pairs whose x ranges meet, in NumPy.
     """
     if not len(boxes):
         return [np.zeros(0, dtype=int) for _ in points]
     lo, hi = boxes[:, :3] + margin, boxes[:, 3:] - margin
-    order = np.argsort(lo[:, 0], kind="stable")
-    stop = np.searchsorted(lo[order, 0], points[:, 0], side="right")
-    out = []
-    for k, p in enumerate(points):
-        cand = order[:stop[k]]
-        inside = np.all((p >= lo[cand]) & (p <= hi[cand]), axis=1)
-        out.append(np.sort(cand[inside]))
-    return out
+    order = np.argsort(points[:, 0], kind="stable")
+    xs = points[order, 0]
+    first = np.searchsorted(xs, lo[:, 0], side="left")
+    last = np.searchsorted(xs, hi[:, 0], side="right")
+    count = np.maximum(last - first, 0)
+    box = np.repeat(np.arange(len(boxes)), count)
+    # Offsets 0 .. count - 1 within each box's slab.
+    offset = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    pt = order[np.repeat(first, count) + offset]
+    inside = np.all((points[pt] >= lo[box]) & (points[pt] <= hi[box]), axis=1)
+    pt, box = pt[inside], box[inside]
+    by = np.lexsort((box, pt))
+    pt, box = pt[by], box[by]
+    cuts = np.searchsorted(pt, np.arange(len(points) + 1))
+    return [box[cuts[k]:cuts[k + 1]] for k in range(len(points))]
 
 
 def _down(assembly: Assembly) -> np.ndarray:

@@ -515,13 +515,12 @@ def _nonlevel_functional(wm: WrenchModel, down: np.ndarray) -> tuple[np.ndarray,
     nq = len(wm.g)
     down = down / max(np.linalg.norm(down), 1e-300)
     h1, h2 = plane_axes(down)
-    rows, cols, vals = [], [], []
-    r = 0
-    for p, r0 in wm.row_of_part.items():
-        for vec, off in ((down, 0), (h1, 3), (h2, 3)):
-            for k in range(3):
-                rows.append(r); cols.append(r0 + off + k); vals.append(vec[k])
-            r += 1
+    # Per part three rows: down on its force rows, h1 and h2 on its moment rows.
+    r0 = np.fromiter(wm.row_of_part.values(), dtype=np.int64, count=len(wm.row_of_part))
+    r = 3 * len(r0)
+    rows = np.repeat(np.arange(r), 3)
+    cols = (r0[:, None, None] + np.array([0, 3, 3])[None, :, None] + np.arange(3)[None, None, :]).ravel()
+    vals = np.tile(np.concatenate([down, h1, h2]).astype(float), len(r0))
     P = sp.csr_matrix((vals, (rows, cols)), shape=(r, nq))
     rng = np.random.default_rng(2024)
     t = rng.normal(size=r)
@@ -694,7 +693,7 @@ def describe_free_motions(assembly: Assembly, wm: WrenchModel, tol: Tolerances) 
     svds = _batched_svd(rows_of)
     bases = {}
     for p, (s, vt) in svds.items():
-        bases[p] = vt[int(np.sum(s > tol.rank * max(s.max(), 1.0))):]
+        bases[p] = vt[int(np.count_nonzero(s > tol.rank * max(s.max(), 1.0))):]
     words = _words_for_bases(bases, wm, tol)
     away = _move_away(blocks, normal_blocks, bases, wm, tol)
     for p, r0 in wm.row_of_part.items():
@@ -761,10 +760,9 @@ def _move_away(blocks: dict, normal_blocks: dict | None, bases: dict, wm: Wrench
     pair_start = np.concatenate([[0], np.cumsum(cnt)[:-1]])
     pair_p = p_start[owner][pair_c] + np.arange(len(pair_c)) - pair_start[pair_c]
     sep = np.einsum("ij,ij->i", M_all[pair_p, :3], cands[pair_c])
-    closes = np.zeros(len(owner), dtype=bool)
-    opens = np.zeros(len(owner), dtype=bool)
-    np.logical_or.at(closes, pair_c, sep < -z)
-    np.logical_or.at(opens, pair_c, sep > z)
+    # Per candidate: does any of its points close (open)?  Counts by bincount.
+    closes = np.bincount(pair_c, weights=sep < -z, minlength=len(owner)) > 0
+    opens = np.bincount(pair_c, weights=sep > z, minlength=len(owner)) > 0
     ok &= ~closes & opens
     # Not a two-sided slide: |B c| small, B the translational part of the basis.
     H = np.zeros((len(parts), 3, 3))
@@ -807,7 +805,12 @@ def _part_blocks(wm: WrenchModel) -> tuple[dict, dict | None]:
     key_sorted = key[order]
     pairs, pair_of = np.unique(key_sorted, return_inverse=True)
     dense = np.zeros((len(pairs), 6))
-    np.add.at(dense, (pair_of, comp[order]), W.data[order])
+    if W.has_canonical_format:
+        # No two entries share a row and column, so none share a (pair, row) cell:
+        # set them (``+ 0.0`` as adding to the zeros would: -0.0 becomes 0.0).
+        dense[pair_of, comp[order]] = W.data[order] + 0.0
+    else:
+        np.add.at(dense, (pair_of, comp[order]), W.data[order])
     starts = np.searchsorted(pairs // max(n_cols, 1), np.arange(len(wm.movable) + 1))
     by_k = {r0 // 6: p for p, r0 in wm.row_of_part.items()}
     blocks = {by_k[k]: dense[starts[k]:starts[k + 1]] for k in range(len(wm.movable))}
@@ -854,7 +857,7 @@ def _words_for_bases(bases: dict, wm: WrenchModel, tol: Tolerances) -> dict:
     pure = {}
     for p, b in bases.items():
         s, vt = trans[p]
-        pure[p] = vt[int(np.sum(s > tol.rank)):] @ b
+        pure[p] = vt[int(np.count_nonzero(s > tol.rank)):] @ b
     spans = _batched_svd({p: q[:, :3] for p, q in pure.items() if len(q)}, full_matrices=False)
     tdirs = {p: (_clean_axes(pure[p][:, :3], tol, spans[p]) if p in spans else []) for p in bases}
     rot = _batched_svd({p: b[:, 3:] for p, b in bases.items() if len(b) > len(tdirs[p])},

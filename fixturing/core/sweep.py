@@ -114,8 +114,9 @@ def _part_blocks(wm: WrenchModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _lifts(vals: np.ndarray, up: np.ndarray, tol: Tolerances) -> np.ndarray:
     """Whether each entry's force (its first three values) pushes its part up."""
-    fn = np.linalg.norm(vals[:, :3], axis=1)
-    return (vals[:, :3] @ up) > tol.unit_zero * np.maximum(fn, 1e-300)
+    v3 = vals[:, :3]
+    fn = np.sqrt(np.add.reduce(v3 * v3, axis=1))  # np.linalg.norm(v3, axis=1), without its overhead
+    return (v3 @ up) > tol.unit_zero * np.maximum(fn, 1e-300)
 
 
 def support_order(start: np.ndarray, cols: np.ndarray, vals: np.ndarray, heights: np.ndarray,
@@ -282,35 +283,44 @@ def _sweep(wm: WrenchModel, loads: list[np.ndarray], heights: np.ndarray, up: np
         s, e = start[k], start[k + 1]
         J = cols[s:e]
         V = vals[s:e]
+        # The loads still live have set the same columns (every free column of
+        # every part visited), so the known ones and the part's free block are
+        # the same for all of them.
+        known = ~np.isnan(cs[live[0]][J])
+        has_known = bool(known.any())
+        Vk_T = V[known].T if has_known else None
+        free = ~known
+        F = V[free]
+        if len(F):
+            lift = _lifts(F, up, tol)
+            part_lift = bool(lift.any() and not lift.all())
+            F_lift_T = F[lift].T if part_lift else None
+            F_T = F.T
+            J_free = J[free]
         for i in list(live):
             c = cs[i]
-            cj = c[J]
-            known = ~np.isnan(cj)
             rhs = -loads[i][6 * k:6 * k + 6]
-            if known.any():
-                rhs = rhs - V[known].T @ cj[known]
-            free = ~known
-            F = V[free]
+            if has_known:
+                rhs = rhs - Vk_T @ c[J][known]
             if not len(F):
                 if np.linalg.norm(rhs) > part_tol[i]:
                     out[i] = (None, int(done), widened[i], int(wm.movable[k]))
                     live.remove(i)
                 continue
-            lift = _lifts(F, up, tol)
             x = None
-            if lift.any() and not lift.all():
-                xs, r = _nnls(F[lift].T, rhs)
+            if part_lift:
+                xs, r = _nnls(F_lift_T, rhs)
                 if xs is not None and r <= part_tol[i]:
                     x = np.zeros(len(F))
                     x[lift] = xs
             if x is None:
-                x, r = _nnls(F.T, rhs)
+                x, r = _nnls(F_T, rhs)
                 if x is None or r > part_tol[i]:
                     out[i] = (None, int(done), widened[i], int(wm.movable[k]))
                     live.remove(i)
                     continue
-                widened[i] += int(lift.any() and not lift.all())
-            c[J[free]] = x
+                widened[i] += int(part_lift)
+            c[J_free] = x
         if not live:
             return out
     for i in live:

@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon
-from shapely.geometry import box as shp_box
 from shapely.ops import unary_union
 from shapely.validation import make_valid
 
@@ -525,11 +524,12 @@ def convex_pieces(poly, axis_tol: float = Tolerances.convexity) -> list[Polygon]
         xs = [x for ring in [p.exterior, *p.interiors] for x, _ in ring.coords]
         xs = np.unique(np.round(xs, 12))
         miny, maxy = p.bounds[1] - 1, p.bounds[3] + 1
+        wide = np.diff(xs) > axis_tol
+        # Every slab's box and its intersection with the polygon by one GEOS call each
+        # (the same geometries as one ``box`` and one ``intersection`` per slab).
+        boxes = shapely.box(xs[:-1][wide], miny, xs[1:][wide], maxy)
         slabs: list[list[Polygon]] = []
-        for x0, x1 in zip(xs[:-1], xs[1:]):
-            if x1 - x0 <= axis_tol:
-                continue
-            piece = p.intersection(shp_box(x0, miny, x1, maxy))
+        for piece in shapely.intersection(p, boxes):
             parts = [g for g in getattr(piece, "geoms", [piece]) if g.geom_type == "Polygon" and g.area > 0]
             slabs.append(parts)
         out.extend(_merge_convex(slabs, axis_tol))

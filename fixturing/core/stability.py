@@ -596,8 +596,9 @@ def _sweep_level_certificate(wm: WrenchModel, down: np.ndarray, heights: np.ndar
     ``lam g + s a`` part by part from the top down on ``[W, S, -S]`` (the
     spin columns as free pairs).  If the LP's certificate exists with some
     ``l*``, one exists for every ``lam >= l*`` too (add ``(lam - l*)``
-    times an equilibrium of gravity), so a large enough factor loses
-    nothing but what the sweep's order cannot balance.  ``e`` is recomputed
+    times a compressive equilibrium of gravity, which every neutral verdict
+    has), so a large enough factor loses nothing but what the sweep's
+    choices part by part cannot balance.  ``e`` is recomputed
     here from the clipped forces and must be within the limit for both
     signs; False means only "not certified" (the LPs then decide).
     """

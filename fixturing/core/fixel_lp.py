@@ -379,6 +379,7 @@ class _KeptCases(_SplitCases):
         self.n_force = nr + ns * self.prob.edges
         self.n_kept = 0
         self._no_contacts: WrenchModel | None = None
+        self._local: dict | None = None  # candidate region index -> its column offset
         self._shared_lp(c, A_eq, A_ub, b_ub, lo, hi, problem.backend, True)
 
     def after(self, x: np.ndarray, added: list[Fixel], threshold: float) -> None:
@@ -397,8 +398,33 @@ class _KeptCases(_SplitCases):
         else:
             wm = fixture_wrench(asm, [], added)
         k = wm.n_columns
+        first = len(self.lp.c)
         self.lp.add_columns(wm.W, KEPT_COST * _cost_ramp(self.n_kept, k, self.n_force))
         self.n_kept += k
+        if self.split and asm.frictionless and k == len(added):
+            self._kept_into_basis(added, first)
+
+    def _kept_into_basis(self, added: list[Fixel], first: int) -> None:
+        """Start the next case with each new kept fixel basic in place of its region's force.
+
+        A fixel's column is its region's force column plus the moments of
+        ``(ds, dt)`` at its point (on the equality rows), at a tenth of the
+        cost: from the previous basis HiGHS would first pivot each one in
+        (a dual phase 1 of about one pivot per fixel).  Exchanging them in
+        the basis before the solve (:meth:`SharedMatrixLP.swap_into_basis`)
+        saves those pivots; the LP and its optimal value are the same.
+        Split form only (large models; the smaller ones keep their pivot
+        path and answers): on the 1000-box toppling tower, robust, 81 092
+        instead of 97 516 simplex iterations, every case's optimum the same
+        to 1.3e-10.
+        """
+        if self._local is None:
+            self._local = {rid: j for j, rid in enumerate(self.prob.region_ids)}
+        pairs = [(self.base + self._local[f.region], first + j) for j, f in enumerate(added)
+                 if f.region in self._local]
+        if pairs:
+            leaving, entering = np.array(pairs, dtype=int).T
+            self.lp.swap_into_basis(leaving, entering)
 
 
 def fewest_single(problem: FixelProblem, settings: SynthesisSettings, big_m: float,

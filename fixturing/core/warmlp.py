@@ -118,6 +118,40 @@ class SharedMatrixLP:
                             A_cols.indptr[:-1].astype(np.int32), A_cols.indices.astype(np.int32),
                             A_cols.data.astype(float))
 
+    def swap_into_basis(self, leaving: np.ndarray, entering: np.ndarray) -> int:
+        """Make each ``entering[i]`` basic in place of ``leaving[i]`` where that one is basic.
+
+        A warm model only (else nothing is done): the next solve starts from
+        the basis with those exchanges, the leaving columns non-basic at
+        their lower bound.  Returns the number of exchanges made.
+
+        Parameters
+        ----------
+        leaving, entering : (k,) int arrays
+            Column indices, pairwise.
+
+        Returns
+        -------
+        int
+        """
+        if self._h is None or not len(leaving):
+            return 0
+        hs = lp.highspy
+        basis = self._h.getBasis()
+        if not basis.valid:
+            return 0
+        status = list(basis.col_status)
+        swapped = 0
+        for out, into in zip(np.asarray(leaving, dtype=int), np.asarray(entering, dtype=int)):
+            if status[out] == hs.HighsBasisStatus.kBasic and status[into] != hs.HighsBasisStatus.kBasic:
+                status[out], status[into] = hs.HighsBasisStatus.kLower, hs.HighsBasisStatus.kBasic
+                swapped += 1
+        if swapped:
+            basis.col_status = status
+            if self._h.setBasis(basis) != hs.HighsStatus.kOk:
+                return 0
+        return swapped
+
     def solve(self, b_eq: np.ndarray) -> lp.LPResult:
         """Solve for the equality right-hand side ``b_eq``."""
         b_eq = np.asarray(b_eq, dtype=float)

@@ -187,3 +187,34 @@ def test_split_robust_cases_without_cost_perturbation_keep_every_optimum(monkeyp
     assert obj1[:n_cases] == pytest.approx(obj0[:n_cases], rel=1e-6)
     assert plain.verification.cases_held == plain.verification.cases_total == 13
     _assert_fixel_forces_balance(asm, contacts, plain.fixels)
+
+
+def test_split_robust_cases_start_with_the_kept_fixels_in_the_basis(monkeypatch):
+    """On the split path each case's new kept fixels enter the basis in place of their
+    regions' forces before the next case (``_KeptCases._kept_into_basis``): the
+    exchanges are made, and every one of the 13 cases reaches the optimum it has
+    without them (1e-6 relative); the fixture is verified, holds all 13 cases and
+    balances the weight."""
+    from fixturing.core import warmlp
+
+    _needs_highspy()
+    parts, asm, tol, contacts, cand = _scene(6)
+    monkeypatch.setattr(fixel_lp, "SPLIT_SIMPLEX_MIN_REGIONS", 1)
+    swaps = []
+    real_swap = warmlp.SharedMatrixLP.swap_into_basis
+
+    def swap(self, leaving, entering):
+        swaps.append(real_swap(self, leaving, entering))
+        return swaps[-1]
+
+    monkeypatch.setattr(warmlp.SharedMatrixLP, "swap_into_basis", swap)
+    with_swap, obj1 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, False)
+    assert swaps and sum(swaps) > 0
+    monkeypatch.setattr(fixel_lp._KeptCases, "_kept_into_basis", lambda self, added, first: None)
+    plain, obj0 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, False)
+    assert with_swap.ok and plain.ok, (with_swap.message, plain.message)
+    n_cases = len([s for s in with_swap.solves if s["lp"] != "gravity-forces"])
+    assert n_cases == 13
+    assert obj1[:n_cases] == pytest.approx(obj0[:n_cases], rel=1e-6)
+    assert with_swap.verification.cases_held == with_swap.verification.cases_total == 13
+    _assert_fixel_forces_balance(asm, contacts, with_swap.fixels)

@@ -33,6 +33,14 @@ LINF_POINT_LIMIT = 3000
 #: Largest number of contact points for the L-infinity epsilon.
 LINF_MAX_CONTACTS = 12
 
+#: Largest number of primitive wrenches (contact points times cone edges) for
+#: the L1 epsilon.  The six-dimensional hull of friction-cone edges around a
+#: pin in a hole is nearly flat, with nearly all points on it: qhull took
+#: 2 s for 424 such wrenches, 6 s for 624 and 40 s for 1024 (about n^3.5),
+#: and did not finish in minutes for the 6944 of a bushing's 868 contact
+#: points.  Beyond the limit the value is not computed and the note says so.
+L1_MAX_WRENCHES = 400
+
 
 @dataclass
 class Epsilon:
@@ -86,6 +94,10 @@ def _hull_epsilon(points: np.ndarray) -> tuple[float, np.ndarray | None, str]:
 def epsilon_l1(cw: ContactWrenches) -> Epsilon:
     """Ferrari-Canny epsilon with the contact normal forces summing to 1.
 
+    With more than :data:`L1_MAX_WRENCHES` primitive wrenches it is 0 when
+    they do not positively span R^6 (an LP decides), and otherwise not
+    computed (NaN, with the reason in the note).
+
     Parameters
     ----------
     cw : ContactWrenches
@@ -94,6 +106,13 @@ def epsilon_l1(cw: ContactWrenches) -> Epsilon:
     -------
     Epsilon
     """
+    if cw.G.shape[1] > L1_MAX_WRENCHES:
+        outside = _not_spanning(cw.G)
+        if outside:  # no ball at all: decided without the hull
+            return Epsilon(0.0, "L1", cw.length, None, outside)
+        return Epsilon(float("nan"), "L1", cw.length, None,
+                       f"not computed for more than {L1_MAX_WRENCHES} contact wrenches "
+                       f"({cw.G.shape[1]}: {cw.n_contacts} contact points)")
     value, direction, note = _hull_epsilon(cw.G.T)
     return Epsilon(value, "L1", cw.length, direction, note)
 

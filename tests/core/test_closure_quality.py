@@ -248,3 +248,23 @@ def test_expected_force_balances_each_load_and_scales_linearly():
     # A load the contacts cannot take (only three of them): infinite.
     few = contact_wrenches(_contacts(SEVEN[:3]), np.zeros(3), H)
     assert min_max_force(few, few.wrench([0, 0, -1.0]))[0] == math.inf
+
+
+def test_l1_epsilon_of_many_wrenches_is_refused_or_zero_never_a_hang(monkeypatch):
+    """Beyond the wrench limit the L1 hull is not built: NaN with the reason, or 0 when the
+    wrenches do not even positively span R^6 (then no ball fits, whatever the hull)."""
+    from fixturing.core import quality
+
+    cw = contact_wrenches(_contacts(SEVEN, mu=0.5), np.zeros(3), H, edges=8)
+    below = epsilon_l1(cw)
+    assert np.isfinite(below.value) and below.value > 0.0
+    monkeypatch.setattr(quality, "L1_MAX_WRENCHES", cw.G.shape[1] - 1)
+    over = epsilon_l1(cw)
+    assert np.isnan(over.value)
+    assert over.note == f"not computed for more than {cw.G.shape[1] - 1} contact wrenches ({cw.G.shape[1]}: 7 contact points)"
+    # Six frictionless contacts never give closure: 0 is decided without the hull.
+    six = contact_wrenches(_contacts(SEVEN[:6]), np.zeros(3), H)
+    monkeypatch.setattr(quality, "L1_MAX_WRENCHES", 2)
+    zero = epsilon_l1(six)
+    assert zero.value == 0.0 and zero.note
+

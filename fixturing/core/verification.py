@@ -257,27 +257,50 @@ def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: li
     return held, len(cases), x_grav
 
 
+#: Largest number of (point, box) pairs compared in one vector pass of
+#: :func:`_points_in_boxes` (about ten arrays of that length are alive).
+_PAIR_CHUNK = 1_000_000
+
+
 def _points_in_boxes(points: np.ndarray, boxes: np.ndarray, margin: float) -> list[np.ndarray]:
     """Per point, the indices (ascending) of the boxes that hold it when shrunk by ``margin``.
 
-    The points are sorted by x; each box is compared only with the points
-    of its x slab (found by bisection), all of them at once, so the work is
-    the number of (point, box) pairs whose x ranges meet, in NumPy.
+    The points are sorted along the axis on which the fewest (point, box)
+    pairs share a range (a column of parts shares its x and y ranges, a row
+    its z range); each box is compared only with the points of its slab on
+    that axis (found by bisection), in NumPy, a bounded number of pairs at
+    a time so that memory stays linear.
     """
     if not len(boxes):
         return [np.zeros(0, dtype=int) for _ in points]
     lo, hi = boxes[:, :3] + margin, boxes[:, 3:] - margin
-    order = np.argsort(points[:, 0], kind="stable")
-    xs = points[order, 0]
-    first = np.searchsorted(xs, lo[:, 0], side="left")
-    last = np.searchsorted(xs, hi[:, 0], side="right")
-    count = np.maximum(last - first, 0)
-    box = np.repeat(np.arange(len(boxes)), count)
-    # Offsets 0 .. count - 1 within each box's slab.
-    offset = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
-    pt = order[np.repeat(first, count) + offset]
-    inside = np.all((points[pt] >= lo[box]) & (points[pt] <= hi[box]), axis=1)
-    pt, box = pt[inside], box[inside]
+    best = None
+    for axis in range(3):
+        order = np.argsort(points[:, axis], kind="stable")
+        xs = points[order, axis]
+        first = np.searchsorted(xs, lo[:, axis], side="left")
+        count = np.maximum(np.searchsorted(xs, hi[:, axis], side="right") - first, 0)
+        total = int(count.sum())
+        if best is None or total < best[0]:
+            best = (total, order, first, count)
+    _, order, first, count = best
+    ends = np.cumsum(count)
+    pts, bxs = [], []
+    b0 = 0
+    while b0 < len(boxes):
+        # Boxes b0 .. b1 - 1: at most _PAIR_CHUNK pairs (at least one box).
+        done = ends[b0 - 1] if b0 else 0
+        b1 = max(int(np.searchsorted(ends, done + _PAIR_CHUNK, side="right")), b0 + 1)
+        cnt = count[b0:b1]
+        box = np.repeat(np.arange(b0, b1), cnt)
+        # Offsets 0 .. count - 1 within each box's slab.
+        offset = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        pt = order[np.repeat(first[b0:b1], cnt) + offset]
+        inside = np.all((points[pt] >= lo[box]) & (points[pt] <= hi[box]), axis=1)
+        pts.append(pt[inside])
+        bxs.append(box[inside])
+        b0 = b1
+    pt, box = np.concatenate(pts), np.concatenate(bxs)
     by = np.lexsort((box, pt))
     pt, box = pt[by], box[by]
     cuts = np.searchsorted(pt, np.arange(len(points) + 1))

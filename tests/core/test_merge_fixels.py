@@ -87,3 +87,24 @@ def test_points_in_boxes_equals_testing_every_box():
             assert list(idx) == want
         if nb and npt > 2:
             assert 0 in got[0] and 0 in got[1]
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 1_000_000])
+def test_points_in_boxes_of_a_column_in_chunks(monkeypatch, chunk):
+    """Boxes stacked in a column share their x and y ranges: the search goes along z, in
+    chunks of at most ``chunk`` pairs (at least one box each), with the same answer as
+    testing every box."""
+    from fixturing.core import verification
+
+    monkeypatch.setattr(verification, "_PAIR_CHUNK", chunk)
+    rng = np.random.default_rng(5)
+    nb = 30
+    boxes = np.array([[0.0, 0.0, 10.0 * k, 20.0, 20.0, 10.0 * k + 10.0] for k in range(nb)])
+    pts = np.column_stack((rng.random(300) * 22 - 1, rng.random(300) * 22 - 1, rng.random(300) * 310 - 5))
+    pts[:nb, 2] = boxes[:, 2] + 0.1  # on a shrunk box's bottom face
+    got = verification._points_in_boxes(pts, boxes, 0.1)
+    for p, idx in zip(pts, got):
+        want = [j for j in range(nb) if np.all(p >= boxes[j, :3] + 0.1) and np.all(p <= boxes[j, 3:] - 0.1)]
+        assert list(idx) == want
+    assert all(len(got[k]) == 1 and got[k][0] == k for k in range(nb) if np.all(pts[k, :2] >= 0.1)
+               and np.all(pts[k, :2] <= 19.9))

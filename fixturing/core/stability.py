@@ -593,7 +593,7 @@ def _sweep_level_certificate(wm: WrenchModel, down: np.ndarray, heights: np.ndar
     non-level functional outweighed ``f`` times by gravity on every part:
     each part's load is its weight slightly moved and scaled) and
     :func:`fixturing.core.sweep.sweep_loads` balances the two loads
-    ``lam g + s a`` part by part from the top down on ``[W, S, -S]`` (the
+    ``lam g + s a`` part by part in the sweep's support order on ``[W, S, -S]`` (the
     spin columns as free pairs).  If the LP's certificate exists with some
     ``l*``, one exists for every ``lam >= l*`` too (add ``(lam - l*)``
     times a compressive equilibrium of gravity, which every neutral verdict

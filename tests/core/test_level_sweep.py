@@ -199,3 +199,33 @@ def test_sweep_loads_of_gravity_are_the_sweep_forces(wall_fixture):
     assert np.array_equal(both[0], alone.forces)
     assert np.abs(wm.W @ both[1] + 2.0 * wm.g).max() <= 1e-9 * np.abs(wm.g).max()
     assert _spin_columns(wm) == []
+
+
+def _box_on_the_edge_of_a_ledge():
+    """A box whose centre of mass lies exactly above the edge of the fixed ledge it rests on:
+    tipping over that edge (one way only) does no work to first order and is not level."""
+    ledge = box_part("Ledge", (110, 200, 10), (-100, -100, -10), fixed=True)
+    box = box_part("Box", (20, 20, 10), (0, 0, 0))
+    asm = Assembly([ledge, box])
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    return asm, tol, contacts, with_fixels(asm, None, contacts, [])
+
+
+def test_a_one_sided_tip_is_refused_by_both_certificates_and_verification_fails():
+    """Only one sign of the non-level functional can be balanced here (the box may tip off the
+    edge, not back onto the ledge): each certificate needs both signs, so neither may say
+    "level", the motion LP finds the tip and verification refuses the box as it stands."""
+    asm, tol, contacts, wm = _box_on_the_edge_of_a_ledge()
+    heights = _heights(asm, wm)
+    loads, a, t = _loads(wm, 10.0)
+    ok = [c is not None and np.linalg.norm(wm.W @ c + load) <= 1e-9 * np.linalg.norm(load)
+          for c, load in zip(sweep.sweep_loads(wm, loads, heights, np.array([0, 0, 1.0]), tol), loads)]
+    assert ok.count(True) <= 1  # never both signs
+    assert not _sweep_level_certificate(wm, DOWN, heights, None, tol)
+    assert not _level_certificate(wm, DOWN, None, [], tol)
+    assert nonlevel_motion(wm, DOWN, tol=tol) is not None
+    assert nonlevel_zero_work(wm, DOWN, tol=tol, heights=heights)
+    result = verify(asm, contacts, [], None, tol)
+    assert not result.ok
+    assert "parts can still move without work" in " ".join(result.messages)

@@ -162,8 +162,6 @@ def support_order(start: np.ndarray, cols: np.ndarray, vals: np.ndarray, heights
     e1, e2 = by_col[pair], by_col[pair + 1]
     src = np.r_[block[e1][lift[e1]], block[e2][lift[e2]]]
     dst = np.r_[block[e2][lift[e1]], block[e1][lift[e2]]]
-    keep = src != dst
-    src, dst = src[keep], dst[keep]
     indeg = np.bincount(dst, minlength=nb)
     order_e = np.argsort(src, kind="stable")
     succ_start = np.searchsorted(src[order_e], np.arange(nb + 1))

@@ -206,3 +206,8 @@ def test_support_order_puts_a_part_before_its_supports_and_breaks_cycles():
                                  (2, 2, True), (0, 2, False)], 3)
     heights = np.array([1.0, 3.0, 2.0])
     assert list(sweep.support_order(start, cols, vals, heights, up, tol)) == [1, 2, 0]
+    # Parts 0 and 1 both rest on part 2, which is the highest: it waits for both of them.
+    start, cols, vals = _blocks([(0, 0, True), (2, 0, False), (1, 1, True), (2, 1, False),
+                                 (2, 2, True)], 3)
+    heights = np.array([1.0, 0.5, 5.0])
+    assert list(sweep.support_order(start, cols, vals, heights, up, tol)) == [0, 1, 2]

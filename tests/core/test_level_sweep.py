@@ -229,3 +229,28 @@ def test_a_one_sided_tip_is_refused_by_both_certificates_and_verification_fails(
     result = verify(asm, contacts, [], None, tol)
     assert not result.ok
     assert "parts can still move without work" in " ".join(result.messages)
+
+
+def test_the_limit_bounds_the_residual_in_the_l1_norm(wall_fixture, monkeypatch):
+    """The certificate bounds ``s a^T q`` by ``|e|_1`` (``|q|_inf <= 1``): a limit between the
+    residual's largest entry and its L1 norm must refuse it, one just above the norm accept it."""
+    from dataclasses import replace as dc_replace
+
+    asm, tol, contacts, cand, syn = wall_fixture
+    wm = with_fixels(asm, None, contacts, syn.fixels)
+    heights = _heights(asm, wm)
+    factor = stability.LEVEL_SWEEP_FACTORS[0]
+    loads, a, t = _loads(wm, factor)
+    forces = sweep.sweep_loads(wm, loads, heights, -DOWN, tol)
+    res = [np.abs(wm.W @ c + load) for c, load in zip(forces, loads)]
+    l1 = max(float(r.sum()) for r in res)
+    top = max(float(r.max()) for r in res)
+    assert 0.0 < top < 0.5 * l1  # the residual is spread over many rows
+    unit = tol.zero_work * np.abs(t).sum()  # the limit per unit of certificate_share
+
+    def with_limit(limit):
+        return dc_replace(tol, certificate_share=limit / unit)
+
+    monkeypatch.setattr(stability, "LEVEL_SWEEP_FACTORS", (factor,))
+    assert not _sweep_level_certificate(wm, DOWN, heights, None, with_limit(0.5 * (top + l1)))
+    assert _sweep_level_certificate(wm, DOWN, heights, None, with_limit(1.5 * l1))

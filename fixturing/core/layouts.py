@@ -356,7 +356,7 @@ def realise(layout: tuple[int, ...], pairs: list[SpatialPair], base: np.ndarray,
     def score(ch) -> float:
         G = np.hstack([base] + [cols(i, ch.get(i)) for i in layout])
         cw = ContactWrenches(G, np.arange(G.shape[1]), np.asarray(com, float), L, G.shape[1])
-        return epsilon_l1(cw).value
+        return epsilon_l1(cw, limit=False).value  # a number to compare, whatever the size
 
     rng = np.random.default_rng(0)
     starts = [choice] + [{i: cands[i][int(rng.integers(len(cands[i])))] for i in cands}

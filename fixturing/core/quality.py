@@ -91,22 +91,26 @@ def _hull_epsilon(points: np.ndarray) -> tuple[float, np.ndarray | None, str]:
     return float(offsets[k]), hull.equations[k, :-1].copy(), ""
 
 
-def epsilon_l1(cw: ContactWrenches) -> Epsilon:
+def epsilon_l1(cw: ContactWrenches, limit: bool = True) -> Epsilon:
     """Ferrari-Canny epsilon with the contact normal forces summing to 1.
 
-    With more than :data:`L1_MAX_WRENCHES` primitive wrenches it is 0 when
-    they do not positively span R^6 (an LP decides), and otherwise not
-    computed (NaN, with the reason in the note).
+    With ``limit`` and more than :data:`L1_MAX_WRENCHES` primitive wrenches
+    it is 0 when they do not positively span R^6 (an LP decides), and
+    otherwise not computed (NaN, with the reason in the note).
 
     Parameters
     ----------
     cw : ContactWrenches
+    limit : bool
+        Apply :data:`L1_MAX_WRENCHES` (the quality report).  A caller that
+        needs the number to compare placements (``layouts``) passes False:
+        the hull is then built whatever its size.
 
     Returns
     -------
     Epsilon
     """
-    if cw.G.shape[1] > L1_MAX_WRENCHES:
+    if limit and cw.G.shape[1] > L1_MAX_WRENCHES:
         outside = _not_spanning(cw.G)
         if outside:  # no ball at all: decided without the hull
             return Epsilon(0.0, "L1", cw.length, None, outside)

@@ -57,3 +57,30 @@ def test_frictionless_planar_part_needs_four_point_contacts():
     pairs = [ContactPair(f"p{k}", [planar_point_cone(p, n, 0.0)]) for k, (p, n) in enumerate(sq)]
     res = search_layouts(pairs)
     assert res.layouts and all(len(l) == 4 for l in res.layouts)
+
+
+def test_realise_scores_a_part_with_many_contact_wrenches(monkeypatch):
+    """A cube held by frictionless points on all six faces is in closure however many points
+    there are: the layout search compares epsilon values, so the quality report's wrench limit
+    must not turn the score into "not computed" (which would rank the layout as not closed)."""
+    from fixturing.core import quality
+    from fixturing.core.layouts import _pair_columns, realise
+
+    com, L = np.zeros(3), 10.0
+    rng = np.random.default_rng(0)
+    cols = []
+    for axis in range(3):
+        for side in (-1.0, 1.0):
+            pts = rng.uniform(-9, 9, (4, 3))
+            pts[:, axis] = side * 10.0
+            normal = np.zeros(3)
+            normal[axis] = -side  # pushing the part inward
+            cols.append(_pair_columns(pts, normal, 0.0, com, L, 8))
+    base = np.hstack(cols)
+    free = realise((), [], base, com, L)
+    assert free.closed and free.epsilon > 0
+    monkeypatch.setattr(quality, "L1_MAX_WRENCHES", base.shape[1] - 1)  # the report would not compute it
+    assert np.isnan(quality.epsilon_l1(quality.ContactWrenches(base, np.arange(base.shape[1]), com, L,
+                                                               base.shape[1])).value)
+    held = realise((), [], base, com, L)
+    assert held.closed and held.epsilon == free.epsilon

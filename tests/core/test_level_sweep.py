@@ -201,10 +201,11 @@ def test_sweep_loads_of_gravity_are_the_sweep_forces(wall_fixture):
     assert _spin_columns(wm) == []
 
 
-def _box_on_the_edge_of_a_ledge():
-    """A box whose centre of mass lies exactly above the edge of the fixed ledge it rests on:
-    tipping over that edge (one way only) does no work to first order and is not level."""
-    ledge = box_part("Ledge", (110, 200, 10), (-100, -100, -10), fixed=True)
+def _box_on_the_edge_of_a_ledge(side):
+    """A box whose centre of mass lies exactly above the edge of the fixed ledge it rests on
+    (the ledge on its -x side or its +x side): tipping over that edge (one way only) does no
+    work to first order and is not level."""
+    ledge = box_part("Ledge", (110, 200, 10), (-100 if side < 0 else 10, -100, -10), fixed=True)
     box = box_part("Box", (20, 20, 10), (0, 0, 0))
     asm = Assembly([ledge, box])
     tol = Tolerances().resolved(asm.size)
@@ -212,11 +213,12 @@ def _box_on_the_edge_of_a_ledge():
     return asm, tol, contacts, with_fixels(asm, None, contacts, [])
 
 
-def test_a_one_sided_tip_is_refused_by_both_certificates_and_verification_fails():
+@pytest.mark.parametrize("side", [-1, 1])
+def test_a_one_sided_tip_is_refused_by_both_certificates_and_verification_fails(side):
     """Only one sign of the non-level functional can be balanced here (the box may tip off the
     edge, not back onto the ledge): each certificate needs both signs, so neither may say
     "level", the motion LP finds the tip and verification refuses the box as it stands."""
-    asm, tol, contacts, wm = _box_on_the_edge_of_a_ledge()
+    asm, tol, contacts, wm = _box_on_the_edge_of_a_ledge(side)
     heights = _heights(asm, wm)
     loads, a, t = _loads(wm, 10.0)
     ok = [c is not None and np.linalg.norm(wm.W @ c + load) <= 1e-9 * np.linalg.norm(load)

@@ -151,6 +151,17 @@ def test_robust_load_cases_in_the_split_form_are_verified(monkeypatch, shared):
     _assert_fixel_forces_balance(asm, contacts, syn.fixels)
 
 
+def _assert_same_13_optima(asm, contacts, result, objectives, reference, ref_objectives):
+    """Both robust runs succeed; ``result``'s 13 case optima equal ``reference``'s (1e-6
+    relative), its fixture holds all 13 cases and its fixel forces balance the weight."""
+    assert result.ok and reference.ok, (result.message, reference.message)
+    n_cases = len([s for s in result.solves if s["lp"] != "gravity-forces"])
+    assert n_cases == 13
+    assert objectives[:n_cases] == pytest.approx(ref_objectives[:n_cases], rel=1e-6)
+    assert result.verification.cases_held == result.verification.cases_total == 13
+    _assert_fixel_forces_balance(asm, contacts, result.fixels)
+
+
 def test_split_robust_cases_without_cost_perturbation_keep_every_optimum(monkeypatch):
     """The split robust LP's warm re-solves run without HiGHS' cost perturbation
     (``warmlp.WARM_COST_PERTURBATION``): with the threshold lowered, every one of the 13
@@ -181,12 +192,7 @@ def test_split_robust_cases_without_cost_perturbation_keep_every_optimum(monkeyp
     plain, obj1 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, False)
     h = made[-2]._h  # the fixel LP's model (the last one made is verification's)
     assert h is not None and h.getOptionValue("dual_simplex_cost_perturbation_multiplier")[1] == 0.0
-    assert perturbed.ok and plain.ok, (perturbed.message, plain.message)
-    n_cases = len([s for s in plain.solves if s["lp"] != "gravity-forces"])
-    assert n_cases == 13
-    assert obj1[:n_cases] == pytest.approx(obj0[:n_cases], rel=1e-6)
-    assert plain.verification.cases_held == plain.verification.cases_total == 13
-    _assert_fixel_forces_balance(asm, contacts, plain.fixels)
+    _assert_same_13_optima(asm, contacts, plain, obj1, perturbed, obj0)
 
 
 def test_split_robust_cases_start_with_the_kept_fixels_in_the_basis(monkeypatch):
@@ -212,9 +218,4 @@ def test_split_robust_cases_start_with_the_kept_fixels_in_the_basis(monkeypatch)
     assert swaps and sum(swaps) > 0
     monkeypatch.setattr(fixel_lp._KeptCases, "_kept_into_basis", lambda self, added, first: None)
     plain, obj0 = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, False)
-    assert with_swap.ok and plain.ok, (with_swap.message, plain.message)
-    n_cases = len([s for s in with_swap.solves if s["lp"] != "gravity-forces"])
-    assert n_cases == 13
-    assert obj1[:n_cases] == pytest.approx(obj0[:n_cases], rel=1e-6)
-    assert with_swap.verification.cases_held == with_swap.verification.cases_total == 13
-    _assert_fixel_forces_balance(asm, contacts, with_swap.fixels)
+    _assert_same_13_optima(asm, contacts, with_swap, obj1, plain, obj0)

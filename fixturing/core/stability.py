@@ -17,6 +17,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from . import lp, sweep
 from .errors import SolverError
@@ -180,6 +181,7 @@ def analyze(
     min_mu: bool = True,
     wrench: WrenchModel | None = None,
     forces: np.ndarray | None = None,
+    case_forces: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> StabilityResult:
     """Run both formulations and classify the assembly.
 
@@ -203,6 +205,12 @@ def analyze(
         caller found for gravity.  When they are compressive and balance
         gravity to the residual :func:`equilibrium_forces` accepts, they
         are the equilibrium (the force LP is not solved); else it is.
+    case_forces : (ndarray, ndarray), optional
+        Frictionless: the sum of compressive forces on the columns of that
+        matrix and the sum of the loads (scaled wrenches) they balance
+        (verification's load cases).  They are only a starting point for
+        the certificate that no zero-work motion exists
+        (:func:`zero_work_parts`), which is checked on its own.
 
     Returns
     -------
@@ -233,7 +241,7 @@ def analyze(
     coupled: list[int] = []
     if not real:
         # Only a motion of several parts together can still cost no work.
-        coupled = zero_work_parts(wm, tol, solves, backend)
+        coupled = zero_work_parts(wm, tol, solves, backend, case_forces=case_forces)
     verdict = NEUTRAL if (real or coupled) else STABLE
     return StabilityResult(verdict=verdict, forces=forces * wm.force_scale, residual=residual,
                            motion=[], free=free, coupled_free=coupled, wrench=wm, solves=solves)
@@ -454,18 +462,30 @@ def _zero_work_cone(wm: WrenchModel) -> tuple[sp.csr_matrix, np.ndarray]:
     return A, np.zeros(A.shape[0])
 
 
-def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None) -> list[int]:
+def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None, *,
+                    case_forces: tuple[np.ndarray, np.ndarray] | None = None) -> list[int]:
     """Parts that move in some zero-work motion of the whole assembly.
 
     Maximises ``t^T q`` and ``-t^T q`` for a random direction ``t`` over
     ``W^T q >= 0, g^T q = 0, |q| <= 1``: any non-zero cone of such motions
     gives a positive value for one sign almost surely.
+
+    With ``case_forces`` (frictionless: the summed compressive forces of
+    several load cases and their summed loads) the answer "none" is first
+    sought by a certificate built from them
+    (:func:`_zero_work_certificate`): it bounds both LPs' optima below
+    their threshold, so when it certifies the LPs are not solved and the
+    answer is the same empty list.  Otherwise the two LPs decide as
+    without it.
     """
     nq = len(wm.g)
     if nq == 0:
         return []
     rng = np.random.default_rng(12345)
     t = rng.normal(size=nq)
+    if (case_forces is not None and not wm.frictional
+            and _zero_work_certificate(wm, t, case_forces[0], case_forces[1], solves, tol)):
+        return []
     A, b = _zero_work_cone(wm)
     moving: set[int] = set()
     for sign in (1.0, -1.0):
@@ -479,6 +499,127 @@ def zero_work_parts(wm: WrenchModel, tol: Tolerances, solves: list, backend=None
                 if np.abs(q[r0:r0 + 6]).max() > tol.moving_part:
                     moving.add(p)
     return sorted(moving)
+
+
+#: Refinement steps of the least-norm solves in :func:`zero_work_points`.
+_REFINE_STEPS = 2
+
+
+def _zero_work_certificate(wm: WrenchModel, t: np.ndarray, forces: np.ndarray, loads: np.ndarray,
+                           solves: list | None, tol: Tolerances) -> bool:
+    """True when a dual certificate shows that :func:`zero_work_parts`' LPs find no motion.
+
+    Those LPs maximise ``s t^T q`` (both signs ``s``) over the zero-work
+    cone ``W^T q >= 0``, ``g^T q = 0``, the spin rows ``S^T q = 0``, and
+    ``|q| <= 1``, and report a motion only when the optimum exceeds
+    ``tol.zero_work * |t|_1``.  If ``W c + l g + S m = -s t + e`` with
+    ``c >= 0`` (``l``, ``m`` any numbers), then for every such ``q``
+    ``s t^T q = -c^T W^T q - l g^T q - m^T S^T q + e^T q <= |e|_1``
+    (the first term is at most 0, the next two are 0, and ``|q|_inf <=
+    1``).  So when both signs have such a point with ``|e|_1`` at most
+    ``tol.certificate_share`` times that threshold, neither LP's optimum
+    reaches it and both would report nothing.  How ``c`` is found does not
+    matter; ``e`` is recomputed here from the final ``c``.
+
+    The points are built from ``forces`` ``C >= 0``, balancing ``loads``
+    (the load cases' sums; robust mode's twelve disturbances cancel in
+    pairs, so ``loads`` is about ``k g``).  On the columns ``J`` where
+    ``C`` is clearly positive (``tol.certificate_support``) and the spin
+    columns, least-norm solutions of ``[W_J, S] (u, m) = -t`` and
+    ``[W_J, S] (v, n) = -(W_J C_J + k g)`` (``k = loads . g / |g|^2``) are
+    found from one sparse factorisation of ``[W_J, S] [W_J, S]^T``, with
+    iterative refinement.  ``C' = C_J + v`` balances ``k g`` (with the spin
+    columns' ``n``) and must stay positive; then ``c = s u + mu C'`` on
+    ``J`` with the smallest ``mu >= 0`` that keeps it non-negative gives
+    ``W_J c + mu k g + S (s m + mu n) = -s t + e``
+    (:func:`zero_work_points`).  False means only "not certified" (the
+    LPs then decide): columns that do not span the rows, or a residual
+    above the limit.
+    """
+    nq = len(wm.g)
+    if nq == 0 or wm.n_columns == 0 or len(forces) != wm.n_columns or len(loads) != nq:
+        return False
+    t0 = time.perf_counter()
+    points = zero_work_points(wm, t, forces, loads, tol)
+    limit = tol.certificate_share * tol.zero_work * np.abs(t).sum()
+    ok = points is not None and all(
+        np.abs(wm.W @ c + l * wm.g + S @ m + sign * t).sum() <= limit
+        for sign, (c, l, m, S) in zip((1.0, -1.0), points))
+    if solves is not None:
+        solves.append({"lp": "zero-work-certificate", "status": "certified" if ok else "not certified",
+                       "solver": "least squares (sparse LU)", "seconds": time.perf_counter() - t0,
+                       "iterations": 1, "variables": wm.n_columns, "rows": nq, "nonzeros": int(wm.W.nnz)})
+    return ok
+
+
+def zero_work_points(wm: WrenchModel, t: np.ndarray, forces: np.ndarray, loads: np.ndarray,
+                     tol: Tolerances) -> list[tuple] | None:
+    """The candidate points of :func:`_zero_work_certificate`, one per sign of ``t`` (+, then -).
+
+    Parameters
+    ----------
+    wm : WrenchModel
+        Frictionless.
+    t : (n_rows,) array
+        The functional the zero-work LPs maximise (both signs).
+    forces : (n_columns,) array
+        Compressive forces (clipped at zero here) balancing ``loads``.
+    loads : (n_rows,) array
+        The loads they balance, about a multiple of gravity.
+    tol : Tolerances
+        ``certificate_support`` picks the columns used.
+
+    Returns
+    -------
+    list of (c, l, m, S) or None
+        ``c >= 0`` on every column of ``wm``, gravity's multiple ``l``, the
+        spin columns ``S`` (a sparse matrix, possibly without columns) and
+        their free multipliers ``m``, aimed at ``W c + l g + S m = -s t``;
+        the caller checks the residual.  None when the columns do not span
+        the rows (the sparse factorisation is singular), the results are
+        not finite, or the base forces do not stay positive.
+    """
+    nq = len(wm.g)
+    C = np.maximum(np.asarray(forces, dtype=float), 0.0)
+    gg = float(wm.g @ wm.g)
+    top = float(C.max(initial=0.0))
+    if nq == 0 or gg <= 0 or not top > 0 or not np.all(np.isfinite(C)):
+        return None
+    J = np.flatnonzero(C > tol.certificate_support * top)
+    WJ = wm.W.tocsc()[:, J]
+    spin = _spin_columns(wm)
+    S = sp.csc_matrix(np.array(spin).T) if spin else sp.csc_matrix((nq, 0))
+    A = sp.hstack([WJ, S], format="csc") if spin else WJ
+    k = float(np.asarray(loads, dtype=float) @ wm.g) / gg
+    try:
+        lu = spla.splu((A @ A.T).tocsc())
+    except (RuntimeError, ValueError):  # singular: the columns do not span every row
+        return None
+
+    def least_norm(rhs: np.ndarray) -> np.ndarray:
+        y = A.T @ lu.solve(rhs)
+        for _ in range(_REFINE_STEPS):
+            y = y + A.T @ lu.solve(rhs - A @ y)
+        return y
+
+    u = least_norm(-t)
+    CJ = C[J]
+    v = least_norm(-(WJ @ CJ + k * wm.g))
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+        return None
+    nj = len(J)
+    base = CJ + v[:nj]
+    if not np.all(base > 0):
+        return None
+    out = []
+    for sign in (1.0, -1.0):
+        su = sign * u[:nj]
+        neg = su < 0
+        mu = float(np.max(-su[neg] / base[neg])) if neg.any() else 0.0
+        c = np.zeros(wm.n_columns)
+        c[J] = np.maximum(su + mu * base, 0.0)
+        out.append((c, mu * k, sign * u[nj:] + mu * v[nj:], S))
+    return out
 
 
 def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: list | None = None,

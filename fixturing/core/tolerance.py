@@ -130,6 +130,10 @@ class Tolerances:
         The loaded cone edges of one contact lock its two parts together
         when the smallest singular value of their wrenches exceeds this
         fraction of the largest (full rank 6, clearly).
+    certificate_support : float
+        The zero-work certificate built from the load cases' forces uses
+        the columns whose summed force exceeds this fraction of the largest
+        (its residual is checked whatever it is).
     """
 
     gap: float = 0.0
@@ -166,6 +170,7 @@ class Tolerances:
     lock_rank: float = 1e-6
     element_width: float = 1e-3
     support_edge: float = 1e-9
+    certificate_support: float = 1e-6
 
     def resolved(self, model_size: float, largest_gap: float = float("inf")) -> "Tolerances":
         """Fill in the size-relative defaults for a model of ``model_size`` mm.

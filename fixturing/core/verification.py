@@ -89,9 +89,10 @@ def verify(
         # the gravity case's forces (or gravity's, solved on the same
         # warm-started model) are its equilibrium, checked there.
         wm = with_fixels(assembly, contact_wrench, contacts, fixels)
-        held, total, x_grav = _cases_held(wm, cases or [], tol, backend, case_msgs, given=gravity_x)
+        held, total, x_grav, case_sum = _cases_held(wm, cases or [], tol, backend, case_msgs,
+                                                    given=gravity_x)
         checked = True
-        st_kw = {"wrench": wm, "forces": x_grav}
+        st_kw = {"wrench": wm, "forces": x_grav, "case_forces": case_sum}
     st: StabilityResult = analyze(assembly, contacts + extra, tol, backend=backend, min_mu=False, **st_kw)
     free = st.free_text(assembly)
     verdict = st.verdict
@@ -213,8 +214,8 @@ def with_fixels(assembly: Assembly, contact_wrench: WrenchModel | None, contacts
 
 
 def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: list[str],
-                gravity: bool = True, given: np.ndarray | None = None) -> tuple[int, int, np.ndarray | None]:
-    """Load cases with a compressive equilibrium on ``wm``: (held, total, gravity's forces).
+                gravity: bool = True, given: np.ndarray | None = None) -> tuple:
+    """Load cases with a compressive equilibrium on ``wm``: (held, total, gravity's forces, sums).
 
     One LP (least total force) for every case, only its right-hand side
     changes (warm-started); a case is held when its forces balance it to
@@ -222,10 +223,16 @@ def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: li
     balance gravity to that residual hold the gravity case without its LP.
     With ``gravity``, the forces of the case that is gravity itself, or of
     an extra solve for gravity, are returned (None when gravity is not
-    held).  A message names every case not held.
+    held).  A message names every case not held.  ``sums`` is the sum of
+    the held cases' forces (clipped at zero) and of their loads, or None
+    when no case is held: the start of the stability check's certificate
+    that no zero-work motion exists
+    (:func:`fixturing.core.stability.zero_work_parts`).
     """
     held = 0
     x_grav = None
+    f_sum = np.zeros(wm.n_columns)
+    g_sum = np.zeros(len(wm.g))
     shared = SharedMatrixLP(np.ones(wm.n_columns), A_eq=wm.W, backend=backend)
 
     def within(x, g) -> bool:
@@ -247,6 +254,8 @@ def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: li
         ok, x = balanced(g)
         if ok:
             held += 1
+            f_sum += np.maximum(x, 0.0)
+            g_sum += g
             if gravity and x_grav is None and np.array_equal(g, wm.g):
                 x_grav = x
         else:
@@ -254,7 +263,7 @@ def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: li
     if gravity and x_grav is None and wm.n_columns and len(wm.g):
         ok, x = balanced(wm.g)
         x_grav = x if ok else None
-    return held, len(cases), x_grav
+    return held, len(cases), x_grav, ((f_sum, g_sum) if held else None)
 
 
 #: Largest number of (point, box) pairs compared in one vector pass of

@@ -307,13 +307,24 @@ class _SplitCases:
 
     lp: SharedMatrixLP
 
-    def _shared_lp(self, c, A_eq, A_ub, b_ub, lo, hi, backend, warm: bool) -> None:
+    def _shared_lp(self, c, A_eq, A_ub, b_ub, lo, hi, backend, warm: bool, tol: Tolerances | None = None) -> None:
         self.split = _split_simplex_pays(self.prob, self.nr, backend)
         self.n_var = len(c)
         if self.split:
             c, A_eq, A_ub, b_ub, self.d = _split_form(c, A_eq, A_ub, b_ub, self.base, self.nr)
             lo, hi = np.zeros(len(c)), np.full(len(c), np.inf)
         self.n_split = len(c)
+        if self.split and tol is not None and REGION_PRICING:
+            # Each case on a working set of regions, priced by its duals
+            # (the same optimum; core/region_pricing.py).
+            from .region_pricing import RegionLayout, RegionWorkingLP
+
+            counts = [len(reg.halfplanes) for reg in self.prob.regions]
+            layout = RegionLayout(self.base, self.nr, self.n_var - 2 * self.nr, np.r_[0, np.cumsum(counts)],
+                                  [reg.polygon for reg in self.prob.regions],
+                                  np.array([reg.part for reg in self.prob.regions]), self.prob.L)
+            self.lp = RegionWorkingLP(c, A_eq, A_ub, b_ub, layout, tol, backend)
+            return
         # The split (large) LP's warm re-solves without HiGHS' cost
         # perturbation: the tie ramp already spreads the force costs
         # (warmlp.WARM_COST_PERTURBATION); smaller LPs keep their pivot path.
@@ -380,7 +391,7 @@ class _KeptCases(_SplitCases):
         self.n_kept = 0
         self._no_contacts: WrenchModel | None = None
         self._local: dict | None = None  # candidate region index -> its column offset
-        self._shared_lp(c, A_eq, A_ub, b_ub, lo, hi, problem.backend, True)
+        self._shared_lp(c, A_eq, A_ub, b_ub, lo, hi, problem.backend, True, problem.tol)
 
     def after(self, x: np.ndarray, added: list[Fixel], threshold: float) -> None:
         """Add the columns of the fixels ``added`` (``x`` and ``threshold`` are not used)."""
@@ -884,6 +895,11 @@ def _frictionless_case(problem: FixelProblem, settings: SynthesisSettings, kept:
 #: Smaller LPs (the tests, the demo, towers of up to about 100 boxes) keep
 #: the form with the ``|ds| <= u`` rows and their answers bit for bit.
 SPLIT_SIMPLEX_MIN_REGIONS = 2500
+
+#: Solve the robust cases' split-form LP (kept fixels, from
+#: :data:`SPLIT_SIMPLEX_MIN_REGIONS` regions) on a working set of regions
+#: priced by each case's duals (:mod:`fixturing.core.region_pricing`).
+REGION_PRICING = True
 
 
 def _split_simplex_pays(prob: _Problem, nr: int, backend) -> bool:

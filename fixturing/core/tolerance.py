@@ -77,7 +77,9 @@ class Tolerances:
         unbuilt at ``>= -reduced_cost`` (the reduced cost of a unit fixel
         force, which costs 1; else every face is built), and the LP over the
         built regions is the answer when it is within this fraction of the
-        master's optimum.  HiGHS' dual feasibility tolerance.
+        master's optimum.  HiGHS' dual feasibility tolerance.  The same
+        bound prices the regions left out of a robust load case's working
+        LP (:mod:`fixturing.core.region_pricing`).
     hull_shrink_slack : float
         The polygon priced for a face not built is its hull shrunk by this
         fraction less than its regions are (so that it contains them

@@ -118,6 +118,42 @@ class SharedMatrixLP:
                             A_cols.indptr[:-1].astype(np.int32), A_cols.indices.astype(np.int32),
                             A_cols.data.astype(float))
 
+    def add_rows(self, A_rows, b_ub: np.ndarray) -> None:
+        """Append inequality rows ``A_rows x <= b_ub`` on the existing columns.
+
+        A warm model keeps its basis: each new row's slack enters it basic
+        (the basis stays dual feasible, so the next solve starts from it).
+
+        Parameters
+        ----------
+        A_rows : sparse (k, n) matrix
+            ``n`` the current number of columns.
+        b_ub : (k,) array
+        """
+        A_rows = sp.csr_matrix(A_rows)
+        b_ub = np.asarray(b_ub, dtype=float)
+        k = A_rows.shape[0]
+        if not k:
+            return
+        self.A_ub = A_rows if self.A_ub is None else sp.vstack([self.A_ub, A_rows], format="csr")
+        self.b_ub = b_ub.copy() if self.b_ub is None else np.concatenate([self.b_ub, b_ub])
+        if self._h is not None:
+            self._h.addRows(k, np.full(k, -lp.highspy.kHighsInf), b_ub, int(A_rows.nnz),
+                            A_rows.indptr[:-1].astype(np.int32), A_rows.indices.astype(np.int32),
+                            A_rows.data.astype(float))
+
+    def set_upper_bounds(self, cols: np.ndarray, values: np.ndarray) -> None:
+        """Change the upper bounds of ``cols`` (kept for later solves)."""
+        cols = np.asarray(cols, dtype=np.int32)
+        values = np.asarray(values, dtype=float)
+        if not len(cols):
+            return
+        self.ub[cols] = values
+        if self._h is not None:
+            inf = lp.highspy.kHighsInf
+            self._h.changeColsBounds(len(cols), cols, self.lb[cols],
+                                     np.where(np.isfinite(values), values, inf))
+
     def swap_into_basis(self, leaving: np.ndarray, entering: np.ndarray) -> int:
         """Make each ``entering[i]`` basic in place of ``leaving[i]`` where that one is basic.
 
@@ -228,10 +264,13 @@ class SharedMatrixLP:
         res = lp.LPResult(status=status, solver="highspy", detail=h.modelStatusToString(model_status))
         res.iterations = int(info.simplex_iteration_count)
         if status in lp.SOLUTION_READABLE and int(info.primal_solution_status) == lp._PRIMAL_FEASIBLE:
-            x = np.asarray(h.getSolution().col_value, dtype=float)
+            solution = h.getSolution()
+            x = np.asarray(solution.col_value, dtype=float)
             if len(x) == len(self.c):
                 res.x = x
                 res.objective = float(info.objective_function_value)
+                if solution.dual_valid:
+                    res.row_duals = np.asarray(solution.row_dual, dtype=float)
         if status == lp.OPTIMAL and res.x is None:
             res.status = lp.ERROR
         if res.status == lp.ERROR:

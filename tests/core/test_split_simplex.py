@@ -108,21 +108,19 @@ def test_below_the_threshold_the_fixel_lp_keeps_its_form():
 
 
 def _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, shared: bool):
-    """Robust synthesis, and the optimum of every warm-started LP solve (the 13 load cases
-    first, then verification's)."""
-    from fixturing.core import warmlp
-
+    """Robust synthesis, and the optimum of each of its 13 load cases' LP solves (on the
+    one shared LP: in the split form its working set of regions, priced, stands for it)."""
     objectives = []
-    real = warmlp.SharedMatrixLP.solve
+    real = fixel_lp._SplitCases.solve
 
     def solve(self, b_eq):
         res = real(self, b_eq)
         objectives.append(res.objective)
         return res
 
-    monkeypatch.setattr(warmlp.SharedMatrixLP, "solve", solve)
+    monkeypatch.setattr(fixel_lp._SplitCases, "solve", solve)
     syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust", shared_cases=shared))
-    monkeypatch.setattr(warmlp.SharedMatrixLP, "solve", real)
+    monkeypatch.setattr(fixel_lp._SplitCases, "solve", real)
     return syn, objectives
 
 

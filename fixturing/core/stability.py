@@ -652,20 +652,27 @@ def nonlevel_zero_work(wm: WrenchModel, down: np.ndarray, backend=None, solves: 
 
 
 def _nonlevel_functional(wm: WrenchModel, down: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(P^T t, t)``: the random non-level functional of :func:`nonlevel_motion` on ``q``."""
+    """``(P^T t, t)``: the random non-level functional of :func:`nonlevel_motion` on ``q``.
+
+    ``P`` has three rows per movable part: ``down`` on its force rows,
+    ``h1`` and ``h2`` (the horizontal axes) on its moment rows; ``t`` is
+    random.  ``P^T t`` is formed entry by entry in the order of a sparse
+    product (each sum starts from 0.0 and adds the rows in turn), so its
+    bits are those of ``P.T @ t`` without building ``P``.
+    """
     nq = len(wm.g)
     down = down / max(np.linalg.norm(down), 1e-300)
     h1, h2 = plane_axes(down)
-    # Per part three rows: down on its force rows, h1 and h2 on its moment rows.
     r0 = np.fromiter(wm.row_of_part.values(), dtype=np.int64, count=len(wm.row_of_part))
-    r = 3 * len(r0)
-    rows = np.repeat(np.arange(r), 3)
-    cols = (r0[:, None, None] + np.array([0, 3, 3])[None, :, None] + np.arange(3)[None, None, :]).ravel()
-    vals = np.tile(np.concatenate([down, h1, h2]).astype(float), len(r0))
-    P = sp.csr_matrix((vals, (rows, cols)), shape=(r, nq))
     rng = np.random.default_rng(2024)
-    t = rng.normal(size=r)
-    return np.asarray(P.T @ t, dtype=float), t
+    t = rng.normal(size=3 * len(r0))
+    T = t.reshape(-1, 3)
+    a = np.zeros(nq)
+    idx = r0[:, None] + np.arange(3)[None, :]
+    d, e1, e2 = (np.asarray(v, dtype=float)[None, :] for v in (down, h1, h2))
+    a[idx] = 0.0 + T[:, 0:1] * d
+    a[idx + 3] = (0.0 + T[:, 1:2] * e1) + T[:, 2:3] * e2
+    return a, t
 
 
 def _level_certificate(wm: WrenchModel, down: np.ndarray, backend, solves: list | None,

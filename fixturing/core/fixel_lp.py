@@ -127,6 +127,12 @@ class LPSequence:
         The LP's outcome for it.
     last_x : ndarray or None
         The last LP's solution (the fewest-fixel heuristic starts from it).
+    case_forces : list of ndarray or None
+        Frictionless, several cases on one LP: per case, its scaled forces
+        on the columns of the contacts and of the fixels so far, in
+        :func:`fixturing.core.verification.with_fixels`' order (None when
+        they cannot be mapped).  Verification checks them on its own matrix
+        before it uses them (:func:`_case_forces`).
     """
 
     fixels: list[Fixel] = field(default_factory=list)
@@ -136,6 +142,7 @@ class LPSequence:
     failed_wrench: np.ndarray | None = None
     failed_result: lp.LPResult | None = None
     last_x: np.ndarray | None = None
+    case_forces: list = field(default_factory=list)
 
     @property
     def failed(self) -> bool:
@@ -266,6 +273,8 @@ def lp_sequence(problem: FixelProblem, settings: SynthesisSettings, shared: bool
             floor = problem.tol.friction_round_off * float(np.abs(g).max(initial=0.0)) * prob.F
             new = [f for f in new if f.force > floor]
         added = _merge_new(new, seq.fixels, problem.tol)
+        if one is not None and problem.assembly.frictionless:
+            seq.case_forces.append(_case_forces(one, res.x, new, added, seq.fixels))
         seq.fixels.extend(added)
         if one is not None and k_case < len(problem.cases):
             one.after(res.x, added, problem.tol.fixel_force)
@@ -1335,6 +1344,39 @@ def _merge_new(new: list[Fixel], kept: list[Fixel], tol: Tolerances) -> list[Fix
             continue
         taken[i] = True
         out.append(f)
+    return out
+
+
+def _case_forces(one, x: np.ndarray, new: list[Fixel], added: list[Fixel],
+                 kept: list[Fixel]) -> np.ndarray | None:
+    """One case's scaled forces on the columns contacts, ``kept``, ``added`` (frictionless).
+
+    The contacts' and (on :class:`_KeptCases`) the kept fixels' forces are
+    the LP's own; each new fixel takes its region's or sample's force, and
+    a new fixel that repeats one already there (:func:`_merge_new`) gives
+    its force to the nearest of them.  Only a starting point: verification
+    accepts it for the case after the same check as its own LP's answer
+    (compressive, and balancing the case on the matrix it builds).
+    """
+    n_kept = len(kept)
+    base = one.base
+    kept_x = np.zeros(n_kept)
+    if isinstance(one, _KeptCases):
+        if one.n_kept != n_kept or len(x) < one.n_var + n_kept:
+            return None
+        kept_x = x[one.n_var:one.n_var + n_kept]
+    out = np.r_[x[:base], kept_x, np.zeros(len(added))]
+    pos = {id(f): n_kept + i for i, f in enumerate(added)}
+    F = one.prob.F
+    for f in added:
+        out[base + pos[id(f)]] += f.force / F
+    merged = [f for f in new if id(f) not in pos]
+    if merged:
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(np.array([f.point for f in kept + added], dtype=float).reshape(-1, 3))
+        _, near = tree.query(np.array([f.point for f in merged], dtype=float).reshape(-1, 3))
+        np.add.at(out, base + np.asarray(near, dtype=int), [f.force / F for f in merged])
     return out
 
 

@@ -88,7 +88,7 @@ def synthesize(
     seq = fixel_lp.lp_sequence(problem, settings, shared=settings.shared_cases)
     if seq.failed:
         return _no_fixture(problem, settings, seq, t_start)
-    result = _finish(problem, settings, seq.fixels, seq.solves, t_start)
+    result = _finish(problem, settings, seq.fixels, seq.solves, t_start, case_x=seq.case_forces)
     if not result.ok and settings.mode == "gravity" and problem.assembly.frictionless:
         result = _block_zero_work(problem, settings, result, t_start)
     return result
@@ -239,22 +239,24 @@ def _as_fewest(lp_result: SynthesisResult, note: str, solves: list[dict], reject
 
 def _finish(problem: FixelProblem, settings: SynthesisSettings, fixels: list[Fixel],
             solves: list[dict], t_start: float, *, lp_fixel_count: int | None = None,
-            mip_gap: float = 0.0) -> SynthesisResult:
+            mip_gap: float = 0.0, case_x: list | None = None) -> SynthesisResult:
     """Gravity-case forces of the final fixels, verification, the result.
 
     These run outside the run's deadline (each solve keeps its own limit):
     an answer is shown only verified, and a verification cut short by a
     deadline that the MIP or a loaded machine used up would turn a found
-    fixture into a solver error.
+    fixture into a solver error.  ``case_x``: the LP sequence's forces of
+    each load case (``fixel_lp.LPSequence.case_forces``), which
+    verification checks and then reuses.
     """
     with budget.without_deadline():
         return _finish_in_time(problem, settings, fixels, solves, t_start,
-                               lp_fixel_count=lp_fixel_count, mip_gap=mip_gap)
+                               lp_fixel_count=lp_fixel_count, mip_gap=mip_gap, case_x=case_x)
 
 
 def _finish_in_time(problem: FixelProblem, settings: SynthesisSettings, fixels: list[Fixel],
                     solves: list[dict], t_start: float, *, lp_fixel_count: int | None,
-                    mip_gap: float) -> SynthesisResult:
+                    mip_gap: float, case_x: list | None = None) -> SynthesisResult:
     """:func:`_finish`'s work, with the per-solve limits in force."""
     grav: dict = {}  # the gravity forces' LP solution: verification checks and reuses it
     fixels = fixel_lp.gravity_forces(problem, fixels, solves, grav)
@@ -267,7 +269,8 @@ def _finish_in_time(problem: FixelProblem, settings: SynthesisSettings, fixels: 
         fixels = fixel_lp.gravity_forces(problem, pruned, solves, grav)
     notify(problem.progress, "verification", f"{len(fixels)} fixels")
     ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
-                 problem.cases, problem.backend, problem.contact_wrench, gravity_x=grav.get("x"))
+                 problem.cases, problem.backend, problem.contact_wrench, gravity_x=grav.get("x"),
+                 case_x=case_x if fixels is full else None)
     if not ver.ok and fixels is not full:
         grav = {}
         fixels = fixel_lp.gravity_forces(problem, full, solves, grav)

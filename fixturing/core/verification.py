@@ -40,6 +40,7 @@ def verify(
     backend: str | None = None,
     contact_wrench: WrenchModel | None = None,
     gravity_x: np.ndarray | None = None,
+    case_x: list | None = None,
 ) -> Verification:
     """Check a fixture: stability with the fixels, geometry of every fixel.
 
@@ -72,6 +73,13 @@ def verify(
         balance gravity on that matrix to ``tol.lp_feasibility`` they are
         the gravity case's equilibrium (its LP is not solved again); else
         it is solved as without them.
+    case_x : list of (ndarray or None), optional
+        Frictionless: per load case (in the order of ``cases``), scaled
+        forces on the first columns of that matrix that the caller found
+        for it (the synthesis' own case LPs; the columns after them carry
+        none).  A case other than gravity itself whose forces pass the
+        same check as ``gravity_x`` is held without its LP; else its LP is
+        solved as without them.
 
     Returns
     -------
@@ -90,7 +98,7 @@ def verify(
         # warm-started model) are its equilibrium, checked there.
         wm = with_fixels(assembly, contact_wrench, contacts, fixels)
         held, total, x_grav, case_sum = _cases_held(wm, cases or [], tol, backend, case_msgs,
-                                                    given=gravity_x)
+                                                    given=gravity_x, given_cases=case_x)
         checked = True
         st_kw = {"wrench": wm, "forces": x_grav, "case_forces": case_sum}
     st: StabilityResult = analyze(assembly, contacts + extra, tol, backend=backend, min_mu=False, **st_kw)
@@ -214,13 +222,17 @@ def with_fixels(assembly: Assembly, contact_wrench: WrenchModel | None, contacts
 
 
 def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: list[str],
-                gravity: bool = True, given: np.ndarray | None = None) -> tuple:
+                gravity: bool = True, given: np.ndarray | None = None,
+                given_cases: list | None = None) -> tuple:
     """Load cases with a compressive equilibrium on ``wm``: (held, total, gravity's forces, sums).
 
     One LP (least total force) for every case, only its right-hand side
     changes (warm-started); a case is held when its forces balance it to
     ``tol.lp_feasibility``.  ``given`` forces (clipped at zero) that
-    balance gravity to that residual hold the gravity case without its LP.
+    balance gravity to that residual hold the gravity case without its LP;
+    so do ``given_cases[i]`` (padded with zeros to every column) for case
+    ``i`` when it is not gravity itself (whose forces are the reported
+    equilibrium: ``given`` or the LP's, as without them).
     With ``gravity``, the forces of the case that is gravity itself, or of
     an extra solve for gravity, are returned (None when gravity is not
     held).  A message names every case not held.  ``sums`` is the sum of
@@ -238,20 +250,33 @@ def _cases_held(wm: WrenchModel, cases: list, tol: Tolerances, backend, msgs: li
     def within(x, g) -> bool:
         return bool(np.linalg.norm(wm.W @ x + g) <= tol.lp_feasibility * max(np.linalg.norm(g), 1e-12))
 
-    def balanced(g):
+    def accepted(x, g):
+        """``x`` clipped at zero when it is a compressive equilibrium of ``g``, else None."""
+        x = np.asarray(x, dtype=float)
+        scale = max(float(np.abs(x).max(initial=0.0)), 1.0)
+        if np.all(np.isfinite(x)) and not np.any(x < -tol.lp_feasibility * scale):
+            c = np.maximum(x, 0.0)
+            if within(c, g):
+                return c
+        return None
+
+    def balanced(g, i=-1):
         if given is not None and len(given) == wm.n_columns and np.array_equal(g, wm.g):
-            x = np.asarray(given, dtype=float)
-            scale = max(float(np.abs(x).max(initial=0.0)), 1.0)
-            if np.all(np.isfinite(x)) and not np.any(x < -tol.lp_feasibility * scale):
-                c = np.maximum(x, 0.0)
-                if within(c, g):
-                    return True, c
+            c = accepted(given, g)
+            if c is not None:
+                return True, c
+        x_i = given_cases[i] if given_cases is not None and 0 <= i < len(given_cases) else None
+        # Not for gravity itself: its forces are the reported equilibrium (``given`` or the LP's).
+        if x_i is not None and len(x_i) <= wm.n_columns and not np.array_equal(g, wm.g):
+            c = accepted(np.r_[x_i, np.zeros(wm.n_columns - len(x_i))], g)
+            if c is not None:
+                return True, c
         res = shared.solve(-g)
         ok = res.ok and within(res.x, g)
         return ok, res.x
 
-    for name, g in cases:
-        ok, x = balanced(g)
+    for i, (name, g) in enumerate(cases):
+        ok, x = balanced(g, i)
         if ok:
             held += 1
             f_sum += np.maximum(x, 0.0)

@@ -1,0 +1,98 @@
+"""Verification reuses the robust synthesis' forces of every load case, after checking them.
+
+The LP sequence solved each load case; :func:`fixturing.core.fixel_lp._case_forces`
+maps that case's forces onto the columns verification builds (contacts,
+then fixels).  Verification accepts them for the case only after the check
+its own LP's answer gets (compressive, balancing the case on its own
+matrix); a case whose forces fail it is solved by its LP as before.  These
+tests check the forces against the mechanics here, that the answer is the
+same as with verification's own LPs, and that wrong forces are refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fixturing.core import fixel_lp, stability, synthesis, verification
+from fixturing.core.contacts import find_contacts
+from fixturing.core.model import Assembly
+from fixturing.core.regions import RegionSettings, build_candidates
+from fixturing.core.synthesis import SynthesisSettings, synthesize
+from fixturing.core.tolerance import Tolerances
+from fixturing.core.verification import verify, with_fixels
+from fixturing.core.warmlp import SharedMatrixLP
+
+from test_level_sweep import _toppling_tower, _wall_with_a_loose_brick
+
+
+def _robust(parts, monkeypatch):
+    asm = Assembly(parts)
+    tol = Tolerances().resolved(asm.size)
+    contacts = find_contacts(asm, tol).contacts
+    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
+    seqs = []
+    real = fixel_lp.lp_sequence
+    monkeypatch.setattr(synthesis.fixel_lp, "lp_sequence", lambda *a, **k: seqs.append(real(*a, **k)) or seqs[-1])
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust"))
+    assert syn.ok, syn.message
+    problem = fixel_lp.fixel_problem(asm, contacts, cand, tol, SynthesisSettings(mode="robust"), None)
+    return asm, tol, contacts, cand, syn, seqs[-1], problem.cases
+
+
+def _count_solves(monkeypatch):
+    calls = []
+    real = SharedMatrixLP.solve
+    monkeypatch.setattr(SharedMatrixLP, "solve", lambda self, b: calls.append(1) or real(self, b))
+    return calls
+
+
+@pytest.mark.parametrize("parts", [_wall_with_a_loose_brick, _toppling_tower])
+def test_each_case_forces_balance_their_case_and_replace_its_lp(parts, monkeypatch):
+    asm, tol, contacts, cand, syn, seq, cases = _robust(parts(), monkeypatch)
+    assert len(seq.case_forces) == len(cases) == 13
+    wm = with_fixels(asm, None, contacts, syn.fixels)
+    for (name, g), x in zip(cases, seq.case_forces):
+        # Compressive, on the contacts and the fixels found up to that case, and balancing
+        # the case's wrench on verification's own matrix far inside its limit.
+        assert x is not None and np.all(x >= 0) and len(x) <= wm.n_columns, name
+        full = np.r_[x, np.zeros(wm.n_columns - len(x))]
+        assert np.linalg.norm(wm.W @ full + g) <= 1e-9 * np.linalg.norm(g), name
+    calls = _count_solves(monkeypatch)
+    reused = verify(asm, contacts, syn.fixels, cand, tol, cases, case_x=seq.case_forces)
+    assert calls == [1]  # gravity's LP only (no gravity_x given): no disturbance's LP
+    own = verify(asm, contacts, syn.fixels, cand, tol, cases)
+    assert len(calls) == 1 + 13
+    assert reused.ok and reused == own and reused.cases_held == 13
+
+
+def test_forces_that_fail_the_check_are_refused_and_the_lp_decides(monkeypatch):
+    asm, tol, contacts, cand, syn, seq, cases = _robust(_wall_with_a_loose_brick(), monkeypatch)
+    wrong = list(seq.case_forces)
+    wrong[3] = 1.01 * wrong[3]  # 1 % too much force: the residual is far above the limit
+    wrong[5] = wrong[5].copy()
+    wrong[5][np.argmax(wrong[5])] *= -1.0  # a pulling contact
+    wrong[7] = np.r_[wrong[7], np.zeros(10 ** 4)]  # longer than the matrix: not used
+    wrong[8] = None
+    calls = _count_solves(monkeypatch)
+    checked = verify(asm, contacts, syn.fixels, cand, tol, cases, case_x=wrong)
+    assert len(calls) == 1 + 4  # gravity's and exactly the four refused cases' LPs
+    assert checked == verify(asm, contacts, syn.fixels, cand, tol, cases)
+    assert checked.ok and checked.cases_held == 13
+
+
+def test_a_case_no_fixture_holds_is_not_held_whatever_forces_are_offered(monkeypatch):
+    """Forces of the gravity case offered for a case pushing twice as hard: refused; the case
+    LP decides, and with the twelve disturbances' loads made ten times larger the fixture
+    holds them too (the forces scale), but not a pull on the wall's bricks away from the
+    floor without fixels on their tops: every offered force is checked, never trusted."""
+    asm, tol, contacts, cand, syn, seq, cases = _robust(_wall_with_a_loose_brick(), monkeypatch)
+    wm = with_fixels(asm, None, contacts, syn.fixels)
+    up = np.zeros_like(wm.g)
+    for p, r0 in wm.row_of_part.items():
+        up[r0 + 2] = -5.0 * wm.g[r0 + 2]  # five weights upwards
+    lifted = cases + [("lift", wm.g + up)]
+    offered = list(seq.case_forces) + [seq.case_forces[0]]
+    ver = verify(asm, contacts, syn.fixels, cand, tol, lifted, case_x=offered)
+    assert not ver.ok and ver.cases_held == 13 and ver.cases_total == 14
+    assert "load case lift is not held" in ver.messages

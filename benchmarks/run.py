@@ -1031,7 +1031,8 @@ def _fixel_key(syn) -> list:
     return [(f.part, f.face, np.asarray(f.point, float).tobytes(), f.force) for f in syn.fixels + syn.rejected]
 
 
-def bench_verify(sizes: list[int], scenes: list[str], repeat: int = 2) -> list[dict]:
+def bench_verify(sizes: list[int], scenes: list[str], repeat: int = 2,
+                 modes: tuple[str, ...] = ("gravity",)) -> list[dict]:
     """Verification against the synthesis it verifies, with the sweep's level certificate off and on.
 
     One process per call, one analysis and candidate set (every face built)
@@ -1039,53 +1040,65 @@ def bench_verify(sizes: list[int], scenes: list[str], repeat: int = 2) -> list[d
     ``stability.LEVEL_SWEEP_FACTORS = ()`` (the sweep certifies nothing:
     the two certificate LPs, as before) and as shipped, alternately; the
     smallest CPU seconds of each are reported.  Every run's verification,
-    message and fixels must equal the first run's ("same").
+    message and fixels must equal the first run's ("same").  Robust mode
+    compares verification's own LPs (the zero-work certificate off and no
+    case forces handed over: ``stability._zero_work_certificate`` and
+    ``fixel_lp._case_forces`` answer nothing) with the reuse as shipped.
     """
-    from fixturing.core import stability
+    from fixturing.core import fixel_lp, stability
 
     makers = {"wall+loose": wall_with_loose, "tower": lambda n: tower(n, topple=True)}
     saved = stability.LEVEL_SWEEP_FACTORS
+    saved_cert, saved_cases = stability._zero_work_certificate, fixel_lp._case_forces
     rows = []
-    for scene in scenes:
-        for n in sizes:
-            asm, res, between, cand, t_an, t_cand = prepare(makers[scene](n))
-            settings = SynthesisSettings(mode="gravity")
-            best: dict = {}
-            first = None
-            same = True
-            try:
-                for _ in range(repeat):
-                    for variant, factors in (("LP certificate", ()), ("sweep certificate", saved)):
+    for scene, n, mode in ((sc, n, m) for sc in scenes for n in sizes for m in modes):
+        asm, res, between, cand, t_an, t_cand = prepare(makers[scene](n))
+        settings = SynthesisSettings(mode=mode)
+        best: dict = {}
+        first = None
+        same = True
+        variants = ((("LP certificate", ()), ("sweep certificate", saved)) if mode == "gravity"
+                    else (("verification's LPs", None), ("case forces + certificate", saved)))
+        try:
+            for _ in range(repeat):
+                for variant, factors in variants:
+                    if mode == "gravity":
                         stability.LEVEL_SWEEP_FACTORS = factors
-                        syn, t_verify = run_synthesis(asm, res, between, cand, settings)
-                        key = (syn.ok, syn.message, syn.verification, _fixel_key(syn))
-                        first = key if first is None else first
-                        same = same and key == first
-                        cpu_s, cpu_v = CPU["synthesis"], CPU["verify"]
-                        if variant not in best or cpu_v < best[variant]["cpu_verify"]:
-                            best[variant] = {"scene": scene, "n": n, "variant": variant,
-                                             "cpu_synthesis": cpu_s, "cpu_verify": cpu_v,
-                                             "synthesis_seconds": syn.seconds, "verify_seconds": t_verify,
-                                             "regions": len(cand.regions), "fixels": len(syn.fixels),
-                                             "verified": bool(syn.ok)}
-            finally:
-                stability.LEVEL_SWEEP_FACTORS = saved
-            for r in best.values():
-                r["ratio"] = r["verify_seconds"] / max(r["synthesis_seconds"] - r["verify_seconds"], 1e-12)
-                r["cpu_ratio"] = r["cpu_verify"] / max(r["cpu_synthesis"] - r["cpu_verify"], 1e-12)
-                r["same"] = same
-                rows.append(r)
-                emit(f"  verify {scene} N={n} {r['variant']}: verify/synthesis {r['ratio']:.2f} "
-                     f"(CPU {r['cpu_ratio']:.2f}; verify {r['cpu_verify']:.3f} CPU s), same answers {same}")
+                    else:
+                        own = factors is None
+                        stability._zero_work_certificate = (lambda *a, **k: False) if own else saved_cert
+                        fixel_lp._case_forces = (lambda *a, **k: None) if own else saved_cases
+                    syn, t_verify = run_synthesis(asm, res, between, cand, settings)
+                    key = (syn.ok, syn.message, syn.verification, _fixel_key(syn))
+                    first = key if first is None else first
+                    same = same and key == first
+                    cpu_s, cpu_v = CPU["synthesis"], CPU["verify"]
+                    if variant not in best or cpu_v < best[variant]["cpu_verify"]:
+                        best[variant] = {"scene": scene, "n": n, "mode": mode, "variant": variant,
+                                         "cpu_synthesis": cpu_s, "cpu_verify": cpu_v,
+                                         "synthesis_seconds": syn.seconds, "verify_seconds": t_verify,
+                                         "regions": len(cand.regions), "fixels": len(syn.fixels),
+                                         "verified": bool(syn.ok)}
+        finally:
+            stability.LEVEL_SWEEP_FACTORS = saved
+            stability._zero_work_certificate, fixel_lp._case_forces = saved_cert, saved_cases
+        for r in best.values():
+            r["ratio"] = r["verify_seconds"] / max(r["synthesis_seconds"] - r["verify_seconds"], 1e-12)
+            r["cpu_ratio"] = r["cpu_verify"] / max(r["cpu_synthesis"] - r["cpu_verify"], 1e-12)
+            r["same"] = same
+            rows.append(r)
+            emit(f"  verify {scene} N={n} {mode} {r['variant']}: verify/synthesis {r['ratio']:.2f} "
+                 f"(CPU {r['cpu_ratio']:.2f}; verify {r['cpu_verify']:.3f} CPU s), same answers {same}")
     return rows
 
 
 def print_verify(rows: list[dict]) -> None:
-    emit(table("Verification / the rest of the gravity synthesis, every face built, level certificate by "
-               "two LPs or by the sweep (one process; wall s, CPU s; smallest CPU of the runs)",
-               ["scene", "N", "certificate", "synthesis s", "verify s", "synthesis CPU", "verify CPU",
+    emit(table("Verification / the rest of the synthesis, every face built; gravity: level certificate by "
+               "two LPs or by the sweep; robust: verification's own LPs or the checked case forces and "
+               "the zero-work certificate (one process; wall s, CPU s; smallest CPU of the runs)",
+               ["scene", "N", "mode", "variant", "synthesis s", "verify s", "synthesis CPU", "verify CPU",
                 "verify/synthesis", "CPU ratio", "fixels", "verified", "same"],
-               [[r["scene"], r["n"], r["variant"], r["synthesis_seconds"], r["verify_seconds"],
+               [[r["scene"], r["n"], r.get("mode", "gravity"), r["variant"], r["synthesis_seconds"], r["verify_seconds"],
                  r["cpu_synthesis"], r["cpu_verify"], r["ratio"], r["cpu_ratio"], r["fixels"],
                  r["verified"], r["same"]] for r in rows]))
     emit()
@@ -1121,6 +1134,10 @@ def main(argv: list[str] | None = None) -> int:
                          "analysis-core: the analysis scenes without FreeCAD, CPU seconds)")
     ap.add_argument("--verify-scenes", nargs="+", choices=["wall+loose", "tower"], default=["wall+loose"],
                     help="scenes of --only verify (default: the wall with loose bricks)")
+    ap.add_argument("--verify-modes", nargs="+", choices=["gravity", "robust"], default=["gravity"],
+                    help="synthesis modes of --only verify (default gravity)")
+    ap.add_argument("--verify-repeat", type=int, default=2,
+                    help="runs of each variant in --only verify, the smallest CPU is reported (default 2)")
     ap.add_argument("--synthesis-scenes", nargs="+", choices=sorted(SYNTHESIS_SCENES), default=None,
                     help="synthesis benchmark: only these scenes (default all)")
     ap.add_argument("--synthesis-modes", nargs="+", choices=["gravity", "robust", "immobilise"], default=None,
@@ -1173,7 +1190,7 @@ def main(argv: list[str] | None = None) -> int:
         printers.append(lambda res=res: print_pricing(res))
     if "verify" in parts:
         emit("Running the verification benchmark ...")
-        res = bench_verify(sizes, args.verify_scenes)
+        res = bench_verify(sizes, args.verify_scenes, args.verify_repeat, tuple(args.verify_modes))
         _write_results(out, "verify", env, res)
         printers.append(lambda res=res: print_verify(res))
     if "mip" in parts:

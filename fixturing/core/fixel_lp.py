@@ -1086,12 +1086,14 @@ def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: floa
     smp_force = x[sbase:sbase + ns * ke].reshape(ns, ke).sum(1) if ns else np.zeros(0)
     cmax = max(float(np.max(x[base:base + nr], initial=0)), float(np.max(smp_force, initial=0)), 1e-300)
     # Only the regions that carry a fixel are visited (the others: ck <= threshold * cmax).
-    for k in np.flatnonzero(~(x[base:base + nr] <= threshold * cmax)):
+    loaded = np.flatnonzero(~(x[base:base + nr] <= threshold * cmax))
+    c_all = x[base + loaded]
+    s_all = x[base + nr + loaded] / c_all * prob.L
+    t_all = x[base + 2 * nr + loaded] / c_all * prob.L
+    inside = _in_regions(prob, loaded, s_all, t_all, slack)
+    for k, ck, s, t, ok in zip(loaded, c_all, s_all, t_all, inside):
         reg = prob.regions[k]
-        ck = x[base + k]
-        s = x[base + nr + k] / ck * prob.L
-        t = x[base + 2 * nr + k] / ck * prob.L
-        if not reg.contains(s, t, slack * max(prob.assembly.parts[reg.part].size, 1.0)):
+        if not ok:
             s, t = _nearest_in_polygon(reg.polygon, s, t)
         ci = prob.region_ids[k]
         out.append(Fixel(reg.part, reg.face, reg.point(s, t), reg.normal.copy(), ck * prob.F, ci, np.array([s, t])))
@@ -1102,6 +1104,25 @@ def _extract(prob: _Problem, x: np.ndarray, base, nr, sbase, ns, threshold: floa
         out.append(Fixel(smp.part, smp.face, smp.point.copy(), smp.normal.copy(), ck * prob.F,
                          getattr(smp, "region", -1), getattr(smp, "st", np.full(2, np.nan)).copy()))
     return out
+
+
+def _in_regions(prob: _Problem, ks: np.ndarray, s: np.ndarray, t: np.ndarray, slack: float) -> np.ndarray:
+    """``Region.contains(s[j], t[j], slack * max(size, 1))`` for each region ``ks[j]``, in one pass.
+
+    The same arithmetic, element for element, as the per-region test.
+    """
+    if not len(ks):
+        return np.zeros(0, dtype=bool)
+    regs = [prob.regions[k] for k in ks]
+    counts = np.array([len(r.halfplanes) for r in regs])
+    if np.any(counts == 0):
+        return np.array([r.contains(a, b, slack * max(prob.assembly.parts[r.part].size, 1.0))
+                         for r, a, b in zip(regs, s, t)], dtype=bool)
+    H = np.vstack([r.halfplanes for r in regs])
+    tol = np.array([slack * max(prob.assembly.parts[r.part].size, 1.0) for r in regs])
+    j = np.repeat(np.arange(len(ks)), counts)
+    ok = H[:, 0] * s[j] + H[:, 1] * t[j] <= H[:, 2] + tol[j]
+    return np.logical_and.reduceat(ok, np.r_[0, np.cumsum(counts)[:-1]])
 
 
 def _nearest_in_polygon(polygon: np.ndarray, s: float, t: float) -> tuple[float, float]:

@@ -270,3 +270,33 @@ def test_warm_lp_added_rows_and_bounds_give_the_fresh_optimum():
         if fresh.ok:
             assert res.objective == pytest.approx(fresh.objective, rel=1e-9)
             assert np.all(R @ res.x <= bu + 1e-7) and np.all(res.x[:2] <= 1e-9)
+
+
+def test_fixel_extraction_tests_every_region_as_region_contains_does():
+    """``fixel_lp._in_regions`` (all loaded regions in one pass) gives exactly
+    ``Region.contains`` of each, on points inside, outside, and on the boundary shifted by
+    just less and just more than the slack."""
+    asm, tol, contacts, cand = _scene(4)
+    prob = fixel_lp._Problem(asm, contacts, cand, [])
+    rng = np.random.default_rng(11)
+    ks = np.arange(len(prob.regions))
+    slack = 0.5 * tol.region_slack
+    pts = []
+    for k in ks:
+        reg = prob.regions[k]
+        tol_k = slack * max(asm.parts[reg.part].size, 1.0)
+        a, b, c = reg.halfplanes[rng.integers(len(reg.halfplanes))]
+        on_edge = reg.polygon.mean(0) + rng.normal(size=2)
+        on_edge -= (a * on_edge[0] + b * on_edge[1] - c) / (a * a + b * b) * np.array([a, b])
+        n = np.array([a, b]) / np.hypot(a, b)
+        pts.append([reg.polygon.mean(0), on_edge + 0.5 * tol_k * n, on_edge + 2.0 * tol_k * n,
+                    reg.polygon[0] + rng.normal(scale=10.0, size=2)])
+    pts = np.array(pts)  # (regions, 4, 2)
+    seen = set()
+    for j in range(pts.shape[1]):
+        got = fixel_lp._in_regions(prob, ks, pts[:, j, 0], pts[:, j, 1], slack)
+        want = [prob.regions[k].contains(pts[k, j, 0], pts[k, j, 1],
+                                         slack * max(asm.parts[prob.regions[k].part].size, 1.0)) for k in ks]
+        assert got.tolist() == want
+        seen.update(want)
+    assert seen == {True, False}

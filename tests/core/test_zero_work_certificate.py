@@ -107,14 +107,14 @@ def test_verification_with_the_certificate_is_the_verification_with_the_lps(name
     asm, tol, contacts, cand, syn, wm, sums = request.getfixturevalue(name)
     cases = load_cases(asm, wm.g, wm.row_of_part, SynthesisSettings(mode="robust"), wm.length_scale,
                        wm.force_scale, wm.spin_axes, wm.row_scale, tol)
-    lps = []
-    real = stability.lp.solve
-    monkeypatch.setattr(stability.lp, "solve", lambda *a, **k: lps.append(1) or real(*a, **k))
+    lps = []  # the zero-work LPs build their cone first (the case LPs do not)
+    real = stability._zero_work_cone
+    monkeypatch.setattr(stability, "_zero_work_cone", lambda wm: lps.append(1) or real(wm))
     certified = verify(asm, contacts, syn.fixels, cand, tol, cases=cases)
     assert lps == []  # the certificate held: the zero-work LPs did not run
     monkeypatch.setattr(stability, "_zero_work_certificate", lambda *a, **k: False)
     with_lps = verify(asm, contacts, syn.fixels, cand, tol, cases=cases)
-    assert lps == [1, 1]
+    assert lps == [1]
     assert certified.ok and certified == with_lps
     assert certified.verdict == stability.STABLE and certified.cases_held == 13
 

@@ -1368,7 +1368,7 @@ def _merge_new(new: list[Fixel], kept: list[Fixel], tol: Tolerances) -> list[Fix
     return out
 
 
-def _case_forces(one, x: np.ndarray, new: list[Fixel], added: list[Fixel],
+def _case_forces(one: _SplitCases, x: np.ndarray, new: list[Fixel], added: list[Fixel],
                  kept: list[Fixel]) -> np.ndarray | None:
     """One case's scaled forces on the columns contacts, ``kept``, ``added`` (frictionless).
 

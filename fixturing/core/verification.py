@@ -6,9 +6,12 @@ equilibrium LP per load case, and geometry (on the face, in the region,
 outside the other parts).  Nothing here comes from the fixel LP/MIP that
 found them (:mod:`fixturing.core.fixel_lp`): a mistake in that formulation
 cannot hide itself.  Forces offered for the gravity case (the synthesis'
-gravity-forces LP, on the same matrix) are only accepted after the same
-check as this module's own LP answer: compressive, and balancing gravity
-on the matrix built here.
+gravity-forces LP, on the same matrix) and for the other load cases (the
+synthesis' case LPs, mapped onto the fixels) are only accepted after the
+same check as this module's own LP answer: compressive, and balancing
+that case on the matrix built here.  The held cases' forces are only the
+start of a certificate that is checked on its own
+(:func:`fixturing.core.stability.zero_work_parts`).
 """
 
 from __future__ import annotations

@@ -233,8 +233,13 @@ class RegionWorkingLP:
             rounds += 1
             iterations += res.iterations or 0
             seconds += res.seconds or 0.0
-            if self.full or not res.ok or res.x is None or res.row_duals is None:
+            if self.full or not res.ok or res.x is None:
                 break
+            if res.row_duals is None:
+                # No duals to price with (a solver fallback): an unpriced working
+                # set proves nothing, so the full LP, which needs none, decides.
+                self._go_full()
+                continue
             y = res.row_duals[:self.A_eq.shape[0]]
             price = region_prices(self.A_eq, self.c, self.layout, y)
             out = np.flatnonzero(~self.inside & (price < -self.tol.reduced_cost))

@@ -219,6 +219,29 @@ def test_a_held_load_is_priced_in_and_reaches_the_fresh_optimum():
     assert np.all(A_ub @ res.x <= b_ub + 1e-9)
 
 
+def test_an_optimum_without_duals_makes_the_full_lp_decide(monkeypatch):
+    """A working LP answered without row duals (a solver fallback) cannot be priced: its
+    artificials may still carry the load.  The full LP decides instead, and the answer
+    balances the push at the fresh LP's optimum."""
+    _needs_highspy()
+    c, A, A_ub, b_ub, layout = _two_region_lp()
+    wlp = region_pricing.RegionWorkingLP(c, A, A_ub, b_ub, layout, Tolerances())
+    real = warmlp.SharedMatrixLP.solve
+
+    def no_duals(self, b_eq):
+        res = real(self, b_eq)
+        res.row_duals = None
+        return res
+
+    monkeypatch.setattr(warmlp.SharedMatrixLP, "solve", no_duals)
+    push = np.array([2.0, 0.3, -0.4])
+    res = wlp.solve(push)
+    fresh = lp.solve(c, A_eq=A, b_eq=push, A_ub=A_ub, b_ub=b_ub)
+    assert res.ok and fresh.ok and wlp.full
+    assert res.objective == pytest.approx(fresh.objective, rel=1e-9)
+    assert np.abs(A @ res.x - push).max() <= 1e-9
+
+
 def test_region_prices_are_the_lowest_reduced_cost_over_each_polygon():
     """For random duals the price of each region equals the least reduced cost
     ``c - y . a`` of a unit force's column ``a`` at points sampled densely in its polygon

@@ -66,6 +66,37 @@ def test_each_case_forces_balance_their_case_and_replace_its_lp(parts, monkeypat
     assert reused.ok and reused == own and reused.cases_held == 13
 
 
+def _relative_residual(wm, x, g):
+    full = np.r_[x, np.zeros(wm.n_columns - len(x))]
+    return np.linalg.norm(wm.W @ full + g) / np.linalg.norm(g)
+
+
+def test_the_acceptance_limit_is_the_lp_feasibility_residual(monkeypatch):
+    """One case's forces scaled so that they miss their case by about ten times
+    ``lp_feasibility`` (relative to the load) are refused, its LP runs; another's scaled
+    to about a tenth of it are accepted, no LP for it.  A limit more than ten times
+    looser or tighter than the tolerance object's changes which LPs run."""
+    asm, tol, contacts, cand, syn, seq, cases = _robust(_wall_with_a_loose_brick(), monkeypatch)
+    wm = with_fixels(asm, None, contacts, syn.fixels)
+    limit = tol.lp_feasibility
+    offered = list(seq.case_forces)
+    offered[4] = (1.0 + 10.0 * limit) * offered[4]
+    offered[9] = (1.0 + 0.1 * limit) * offered[9]
+    far = _relative_residual(wm, offered[4], cases[4][1])
+    near = _relative_residual(wm, offered[9], cases[9][1])
+    assert 5.0 * limit < far < 20.0 * limit  # the scaling moves W x by its own share of g
+    assert 0.05 * limit < near < 0.2 * limit
+    solved = []
+    real = SharedMatrixLP.solve
+    monkeypatch.setattr(SharedMatrixLP, "solve", lambda self, b: solved.append(-b) or real(self, b))
+    checked = verify(asm, contacts, syn.fixels, cand, tol, cases, case_x=offered)
+    # Gravity's LP (no gravity_x given) and case 4's; never case 9's.
+    assert len(solved) == 2
+    assert np.array_equal(solved[0], cases[0][1]) and np.array_equal(solved[1], cases[4][1])
+    assert checked == verify(asm, contacts, syn.fixels, cand, tol, cases)
+    assert checked.ok and checked.cases_held == 13
+
+
 def test_forces_that_fail_the_check_are_refused_and_the_lp_decides(monkeypatch):
     asm, tol, contacts, cand, syn, seq, cases = _robust(_wall_with_a_loose_brick(), monkeypatch)
     wrong = list(seq.case_forces)
@@ -82,10 +113,12 @@ def test_forces_that_fail_the_check_are_refused_and_the_lp_decides(monkeypatch):
 
 
 def test_a_case_no_fixture_holds_is_not_held_whatever_forces_are_offered(monkeypatch):
-    """Forces of the gravity case offered for a case pushing twice as hard: refused; the case
-    LP decides, and with the twelve disturbances' loads made ten times larger the fixture
-    holds them too (the forces scale), but not a pull on the wall's bricks away from the
-    floor without fixels on their tops: every offered force is checked, never trusted."""
+    """A 14th case, gravity plus five weights upwards on every brick (a net lift of four
+    weights), offered the gravity case's forces: they balance gravity, not this case, so
+    they are refused and its LP decides (the only LP beside gravity's); no compressive
+    forces of the fixture hold it, so it is named as not held and the verdict is not ok,
+    while the thirteen robust cases stay held: every offered force is checked, never
+    trusted."""
     asm, tol, contacts, cand, syn, seq, cases = _robust(_wall_with_a_loose_brick(), monkeypatch)
     wm = with_fixels(asm, None, contacts, syn.fixels)
     up = np.zeros_like(wm.g)
@@ -93,6 +126,8 @@ def test_a_case_no_fixture_holds_is_not_held_whatever_forces_are_offered(monkeyp
         up[r0 + 2] = -5.0 * wm.g[r0 + 2]  # five weights upwards
     lifted = cases + [("lift", wm.g + up)]
     offered = list(seq.case_forces) + [seq.case_forces[0]]
+    calls = _count_solves(monkeypatch)
     ver = verify(asm, contacts, syn.fixels, cand, tol, lifted, case_x=offered)
+    assert len(calls) == 2  # gravity's LP (no gravity_x given) and the lift's
     assert not ver.ok and ver.cases_held == 13 and ver.cases_total == 14
     assert "load case lift is not held" in ver.messages

@@ -9,7 +9,9 @@ LPs' threshold both LPs would find nothing, so they are not solved.  These
 tests check the points against the mechanics computed here, that the LPs'
 optima really are below the bound the points give, that verification
 gives the same answer with and without the certificate on robust fixtures
-of a wall with a loose brick and of a toppling tower, and that the
+of a wall with a loose brick, of a toppling tower and of a cylinder
+standing on a box (a spin axis: there the spin columns ``S m`` carry the
+functional's moment about it, which no contact can), and that the
 certificate is refused where a part can still move with zero work (one way
 only), where the forces do not span the rows, and where the residual is
 above its limit: then the LPs decide, as before.
@@ -27,7 +29,7 @@ from fixturing.core.contacts import find_contacts
 from fixturing.core.fixel_lp import load_cases
 from fixturing.core.fixels import Fixel
 from fixturing.core.model import Assembly
-from fixturing.core.polyhedron import box_part
+from fixturing.core.polyhedron import box_part, cylinder_part
 from fixturing.core.regions import RegionSettings, build_candidates
 from fixturing.core.stability import _zero_work_cone, zero_work_parts, zero_work_points
 from fixturing.core.synthesis import SynthesisSettings, synthesize
@@ -69,6 +71,18 @@ def tower_robust():
     return _robust(_toppling_tower())
 
 
+def _cylinder_on_a_box():
+    """A cylinder standing on a box on the floor: a body of revolution (one spin axis, Z)."""
+    return [box_part("Floor", (200, 200, 10), (-100, -100, -10), fixed=True),
+            box_part("Box", (20, 20, 10), (0, 0, 0)),
+            cylinder_part("Cyl", 5, 20, (10, 10, 10), (0, 0, 1))]
+
+
+@pytest.fixture(scope="module")
+def cylinder_robust():
+    return _robust(_cylinder_on_a_box())
+
+
 def _lp_optimum(wm, sign, t):
     A, b = _zero_work_cone(wm)
     nq = len(wm.g)
@@ -77,7 +91,7 @@ def _lp_optimum(wm, sign, t):
     return -res.objective
 
 
-@pytest.mark.parametrize("name", ["wall_robust", "tower_robust"])
+@pytest.mark.parametrize("name", ["wall_robust", "tower_robust", "cylinder_robust"])
 def test_points_balance_the_functional_and_bound_the_lps(name, request):
     asm, tol, contacts, cand, syn, wm, (forces, loads) = request.getfixturevalue(name)
     t = _t(wm)
@@ -102,7 +116,7 @@ def test_points_balance_the_functional_and_bound_the_lps(name, request):
     assert [s["lp"] for s in solves] == ["zero-work", "zero-work"]
 
 
-@pytest.mark.parametrize("name", ["wall_robust", "tower_robust"])
+@pytest.mark.parametrize("name", ["wall_robust", "tower_robust", "cylinder_robust"])
 def test_verification_with_the_certificate_is_the_verification_with_the_lps(name, request, monkeypatch):
     asm, tol, contacts, cand, syn, wm, sums = request.getfixturevalue(name)
     cases = load_cases(asm, wm.g, wm.row_of_part, SynthesisSettings(mode="robust"), wm.length_scale,
@@ -117,6 +131,28 @@ def test_verification_with_the_certificate_is_the_verification_with_the_lps(name
     assert lps == [1]
     assert certified.ok and certified == with_lps
     assert certified.verdict == stability.STABLE and certified.cases_held == 13
+
+
+def test_the_spin_columns_carry_the_functional_about_the_cylinders_axis(cylinder_robust):
+    """Frictionless contacts and fixels on a body of revolution push through its axis or along
+    it, so no column of ``W`` has a moment about that axis: the functional's component there
+    is carried by the spin columns ``S m`` alone (the spin rows keep the LPs from turning
+    the cylinder), and without them the residual is that component, far above the limit."""
+    asm, tol, contacts, cand, syn, wm, (forces, loads) = cylinder_robust
+    (p, axes), = wm.spin_axes.items()
+    assert asm.parts[p].name == "Cyl" and len(axes) == 1 and abs(axes[0][2]) == 1.0
+    rows = slice(wm.row_of_part[p] + 3, wm.row_of_part[p] + 6)
+    assert any(f.part == p for f in syn.fixels)  # the fixture holds the cylinder itself
+    spin = axes[0] @ wm.W.toarray()[rows]
+    assert np.abs(spin).max() <= 1e-12 * np.abs(wm.W).max()
+    t = _t(wm)
+    about = abs(axes[0] @ t[rows])
+    limit = tol.certificate_share * tol.zero_work * np.abs(t).sum()
+    assert about > 1e3 * limit
+    for sign, (c, l, m, S) in zip((1.0, -1.0), zero_work_points(wm, t, forces, loads, tol)):
+        assert S.shape[1] == 1 and np.isclose(abs(m[0]), about, rtol=1e-9)
+        assert np.abs(wm.W @ c + l * wm.g + S @ m + sign * t).sum() <= limit
+        assert np.abs(wm.W @ c + l * wm.g + sign * t).sum() >= about * (1 - 1e-9)
 
 
 def _fixel(part, point, normal):

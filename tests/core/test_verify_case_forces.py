@@ -6,7 +6,9 @@ then fixels).  Verification accepts them for the case only after the check
 its own LP's answer gets (compressive, balancing the case on its own
 matrix); a case whose forces fail it is solved by its LP as before.  These
 tests check the forces against the mechanics here, that the answer is the
-same as with verification's own LPs, and that wrong forces are refused.
+same as with verification's own LPs (also where a case's fixels repeat kept
+ones and are merged into them), and that wrong forces are refused, the limit
+of the check itself pinned.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from fixturing.core.warmlp import SharedMatrixLP
 from test_level_sweep import _toppling_tower, _wall_with_a_loose_brick
 
 
-def _robust(parts, monkeypatch):
+def _robust(parts, monkeypatch, **settings):
     asm = Assembly(parts)
     tol = Tolerances().resolved(asm.size)
     contacts = find_contacts(asm, tol).contacts
@@ -34,7 +36,7 @@ def _robust(parts, monkeypatch):
     seqs = []
     real = fixel_lp.lp_sequence
     monkeypatch.setattr(synthesis.fixel_lp, "lp_sequence", lambda *a, **k: seqs.append(real(*a, **k)) or seqs[-1])
-    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust"))
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust", **settings))
     assert syn.ok, syn.message
     problem = fixel_lp.fixel_problem(asm, contacts, cand, tol, SynthesisSettings(mode="robust"), None)
     return asm, tol, contacts, cand, syn, seqs[-1], problem.cases
@@ -95,6 +97,48 @@ def test_the_acceptance_limit_is_the_lp_feasibility_residual(monkeypatch):
     assert np.array_equal(solved[0], cases[0][1]) and np.array_equal(solved[1], cases[4][1])
     assert checked == verify(asm, contacts, syn.fixels, cand, tol, cases)
     assert checked.ok and checked.cases_held == 13
+
+
+def test_a_repeated_fixels_force_goes_to_the_fixel_it_repeats(monkeypatch):
+    """With one LP shared by every case (``shared_cases``) each case extracts its fixels
+    afresh, and those that repeat a kept fixel (within the gap, same normal) are merged
+    into it: the case's force there is mapped to the nearest fixel.  On the toppling tower
+    the upward push's fixel forces all come from such repeats, and every case's mapped
+    forces still balance it on verification's matrix, so no disturbance's LP is run."""
+    merges = []
+    real = fixel_lp._case_forces
+
+    def spy(one, x, new, added, kept):
+        ids = {id(f) for f in added}
+        merges.append(([f for f in new if id(f) not in ids], list(kept)))
+        return real(one, x, new, added, kept)
+
+    monkeypatch.setattr(fixel_lp, "_case_forces", spy)
+    asm, tol, contacts, cand, syn, seq, cases = _robust(_toppling_tower(), monkeypatch, shared_cases=True)
+    assert len(merges) == len(seq.case_forces) == len(cases) == 13
+    wm = with_fixels(asm, None, contacts, syn.fixels)
+    for (name, g), x, (merged, kept) in zip(cases, seq.case_forces, merges):
+        for f in merged:  # each repeats a kept fixel: same point to the gap, same normal
+            assert any(np.linalg.norm(f.point - k.point) <= tol.gap and f.normal @ k.normal > tol.same_normal_cos
+                       for k in kept), name
+        assert x is not None and np.all(x >= 0), name
+        full = np.r_[x, np.zeros(wm.n_columns - len(x))]
+        assert np.linalg.norm(wm.W @ full + g) <= 1e-9 * np.linalg.norm(g), name
+    # The upward push adds no fixel: every fixel force of that case is a merged repeat's,
+    # mapped onto the kept fixels (the shared LP has no columns of its own for them).
+    fz = [k for k, (name, _) in enumerate(cases) if name == "FZ+"][0]
+    merged, kept = merges[fz]
+    x = seq.case_forces[fz]
+    n_contact = wm.n_columns - len(syn.fixels)  # one column per frictionless fixel
+    assert merged and len(x) == n_contact + len(kept)
+    on_fixels = x[n_contact:].sum()
+    assert on_fixels > 0
+    assert np.isclose(on_fixels, sum(f.force for f in merged) / wm.force_scale, rtol=1e-12)
+    calls = _count_solves(monkeypatch)
+    reused = verify(asm, contacts, syn.fixels, cand, tol, cases, case_x=seq.case_forces)
+    assert calls == [1]  # gravity's LP only (no gravity_x given)
+    assert reused == verify(asm, contacts, syn.fixels, cand, tol, cases)
+    assert reused.ok and reused.cases_held == 13
 
 
 def test_forces_that_fail_the_check_are_refused_and_the_lp_decides(monkeypatch):

@@ -608,9 +608,10 @@ def gravity_forces(problem: FixelProblem, fixels: list[Fixel], solves: list,
     solves : list of dict
         The LP's statistics are appended.
     out : dict, optional
-        Frictionless: gets ``"x"``, the LP's scaled forces on the columns
-        of ``verification.with_fixels(...)`` (contacts, then fixels), when
-        it solved.
+        Frictionless: gets ``"wrench"``, the matrix
+        ``verification.with_fixels(...)`` of the contacts and these fixels,
+        and ``"x"``, the LP's scaled forces on its columns (contacts, then
+        fixels), when it solved.
 
     Returns
     -------
@@ -1410,6 +1411,8 @@ def _gravity_forces(assembly, contacts, fixels, g, backend, solves, contact_wren
         from .verification import with_fixels
 
         wm = with_fixels(assembly, contact_wrench, contacts, fixels)
+        if out is not None:
+            out["wrench"] = wm
     else:
         wm = fixture_wrench(assembly, contacts, fixels)
     owner = fixel_column_owner(wm, len(contacts))

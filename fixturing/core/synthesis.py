@@ -270,12 +270,13 @@ def _finish_in_time(problem: FixelProblem, settings: SynthesisSettings, fixels: 
     notify(problem.progress, "verification", f"{len(fixels)} fixels")
     ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
                  problem.cases, problem.backend, problem.contact_wrench, gravity_x=grav.get("x"),
-                 case_x=case_x if fixels is full else None)
+                 case_x=case_x if fixels is full else None, fixel_wrench=grav.get("wrench"))
     if not ver.ok and fixels is not full:
         grav = {}
         fixels = fixel_lp.gravity_forces(problem, full, solves, grav)
         ver = verify(problem.assembly, problem.contacts, fixels, problem.candidates, problem.tol,
-                     problem.cases, problem.backend, problem.contact_wrench, gravity_x=grav.get("x"))
+                     problem.cases, problem.backend, problem.contact_wrench, gravity_x=grav.get("x"),
+                     fixel_wrench=grav.get("wrench"))
     if ver.ok:
         name_locator_jobs(problem, fixels, settings.mode)
     total = float(sum(f.force for f in fixels))

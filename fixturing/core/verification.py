@@ -44,6 +44,7 @@ def verify(
     contact_wrench: WrenchModel | None = None,
     gravity_x: np.ndarray | None = None,
     case_x: list | None = None,
+    fixel_wrench: WrenchModel | None = None,
 ) -> Verification:
     """Check a fixture: stability with the fixels, geometry of every fixel.
 
@@ -83,6 +84,13 @@ def verify(
         none).  A case other than gravity itself whose forces pass the
         same check as ``gravity_x`` is held without its LP; else its LP is
         solved as without them.
+    fixel_wrench : WrenchModel, optional
+        Frictionless: ``with_fixels(assembly, contact_wrench, contacts,
+        fixels)`` for these very fixels, when the caller built it (the
+        synthesis' gravity-forces LP does); it depends only on the
+        contacts and the fixels' parts, points and normals.  Used when its
+        columns are those of the contacts and one per fixel; else the
+        matrix is built here.
 
     Returns
     -------
@@ -99,7 +107,10 @@ def verify(
         # The load cases first, on the matrix the stability check then uses:
         # the gravity case's forces (or gravity's, solved on the same
         # warm-started model) are its equilibrium, checked there.
-        wm = with_fixels(assembly, contact_wrench, contacts, fixels)
+        n_pts = sum(len(c.points) for c in contacts)
+        wm = fixel_wrench
+        if wm is None or wm.frictional or wm.n_columns != n_pts + len(fixels):
+            wm = with_fixels(assembly, contact_wrench, contacts, fixels)
         held, total, x_grav, case_sum = _cases_held(wm, cases or [], tol, backend, case_msgs,
                                                     given=gravity_x, given_cases=case_x)
         checked = True

@@ -79,3 +79,48 @@ def test_given_gravity_forces_replace_the_gravity_lp_only_when_they_balance(towe
         assert _Counting.calls == 1
         _same(out, plain)
         assert out.residual == plain.residual
+
+
+def test_the_synthesis_matrix_of_the_fixels_is_verifications_own(tower, monkeypatch):
+    """The gravity-forces LP's matrix, handed to verification, is entry for entry the
+    one verification builds for those fixels; given it, verification builds none and
+    answers the same.  A matrix of other fixels (one column short) is not used."""
+    asm, tol, contacts, cand = tower
+    from fixturing.core import synthesis
+
+    seen = []
+    real_verify = synthesis.verify
+
+    def spy(*args, **kw):
+        seen.append((args, kw))
+        return real_verify(*args, **kw)
+
+    monkeypatch.setattr(synthesis, "verify", spy)
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    assert syn.ok, syn.message
+    args, kw = seen[-1]
+    given = kw["fixel_wrench"]
+    fixels = args[2]
+    own = with_fixels(asm, None, contacts, fixels)
+    assert given.W.shape == own.W.shape
+    assert (given.W != own.W).nnz == 0 and np.array_equal(given.g, own.g)
+    cases = [("gravity", own.g)]
+    built = []
+    real_with = verification.with_fixels
+
+    def counting(*a, **k):
+        built.append(1)
+        return real_with(*a, **k)
+
+    monkeypatch.setattr(verification, "with_fixels", counting)
+    plain = verify(asm, contacts, fixels, cand, tol, cases)
+    assert len(built) == 1
+    built.clear()
+    reused = verify(asm, contacts, fixels, cand, tol, cases, fixel_wrench=given)
+    assert not built
+    _same(reused, plain)
+    assert reused.residual == pytest.approx(plain.residual, abs=tol.lp_feasibility)
+    short = real_with(asm, None, contacts, fixels[:-1])
+    out = verify(asm, contacts, fixels, cand, tol, cases, fixel_wrench=short)
+    assert len(built) == 1
+    _same(out, plain)

@@ -609,8 +609,8 @@ def gravity_forces(problem: FixelProblem, fixels: list[Fixel], solves: list,
         The LP's statistics are appended.
     out : dict, optional
         Frictionless: gets ``"wrench"``, the matrix
-        ``verification.with_fixels(...)`` of the contacts and these fixels,
-        and ``"x"``, the LP's scaled forces on its columns (contacts, then
+        ``verification.with_fixels(...)`` of the contacts and these fixels
+        with their ``verification.fixel_key``, and ``"x"``, the LP's scaled forces on its columns (contacts, then
         fixels), when it solved.
 
     Returns
@@ -1408,11 +1408,11 @@ def _gravity_forces(assembly, contacts, fixels, g, backend, solves, contact_wren
     if not fixels:
         return fixels
     if assembly.frictionless:
-        from .verification import with_fixels
+        from .verification import fixel_key, with_fixels
 
         wm = with_fixels(assembly, contact_wrench, contacts, fixels)
         if out is not None:
-            out["wrench"] = wm
+            out["wrench"] = (wm, fixel_key(fixels))
     else:
         wm = fixture_wrench(assembly, contacts, fixels)
     owner = fixel_column_owner(wm, len(contacts))

@@ -44,7 +44,7 @@ def verify(
     contact_wrench: WrenchModel | None = None,
     gravity_x: np.ndarray | None = None,
     case_x: list | None = None,
-    fixel_wrench: WrenchModel | None = None,
+    fixel_wrench: tuple[WrenchModel, np.ndarray] | None = None,
 ) -> Verification:
     """Check a fixture: stability with the fixels, geometry of every fixel.
 
@@ -84,13 +84,14 @@ def verify(
         none).  A case other than gravity itself whose forces pass the
         same check as ``gravity_x`` is held without its LP; else its LP is
         solved as without them.
-    fixel_wrench : WrenchModel, optional
-        Frictionless: ``with_fixels(assembly, contact_wrench, contacts,
-        fixels)`` for these very fixels, when the caller built it (the
-        synthesis' gravity-forces LP does); it depends only on the
-        contacts and the fixels' parts, points and normals.  Used when its
-        columns are those of the contacts and one per fixel; else the
-        matrix is built here.
+    fixel_wrench : (WrenchModel, ndarray), optional
+        Frictionless: ``with_fixels(assembly, contact_wrench, contacts, F)``
+        and :func:`fixel_key` of the fixels ``F`` it was built for, when the
+        caller has them (the synthesis' gravity-forces LP does).  The
+        matrix depends only on the contacts and the fixels' parts, points
+        and normals, so it is used when its key is that of ``fixels`` and
+        its columns are the contacts' and one per fixel; else the matrix is
+        built here.
 
     Returns
     -------
@@ -108,7 +109,9 @@ def verify(
         # the gravity case's forces (or gravity's, solved on the same
         # warm-started model) are its equilibrium, checked there.
         n_pts = sum(len(c.points) for c in contacts)
-        wm = fixel_wrench
+        wm = None
+        if fixel_wrench is not None and np.array_equal(fixel_wrench[1], fixel_key(fixels)):
+            wm = fixel_wrench[0]
         if wm is None or wm.frictional or wm.n_columns != n_pts + len(fixels):
             wm = with_fixels(assembly, contact_wrench, contacts, fixels)
         held, total, x_grav, case_sum = _cases_held(wm, cases or [], tol, backend, case_msgs,
@@ -188,6 +191,20 @@ def verify(
     return Verification(ok=ok, verdict=verdict, free_text=free, residual=residual, cases_held=held,
                         cases_total=total, on_face=on_face, in_region=in_region, messages=msgs,
                         outside_parts=outside)
+
+
+def fixel_key(fixels: list[Fixel]) -> np.ndarray:
+    """What :func:`with_fixels` reads of each fixel: its part, point and normal, one row each.
+
+    Parameters
+    ----------
+    fixels : list of Fixel
+
+    Returns
+    -------
+    (k, 7) ndarray
+    """
+    return np.array([[f.part, *f.point, *f.normal] for f in fixels], dtype=float).reshape(-1, 7)
 
 
 def with_fixels(assembly: Assembly, contact_wrench: WrenchModel | None, contacts: list[Contact],

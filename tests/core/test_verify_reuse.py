@@ -8,6 +8,8 @@ ignored and the LP runs as without them.
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -99,8 +101,9 @@ def test_the_synthesis_matrix_of_the_fixels_is_verifications_own(tower, monkeypa
     syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
     assert syn.ok, syn.message
     args, kw = seen[-1]
-    given = kw["fixel_wrench"]
+    given, key = kw["fixel_wrench"]
     fixels = args[2]
+    assert np.array_equal(key, verification.fixel_key(fixels))
     own = with_fixels(asm, None, contacts, fixels)
     assert given.W.shape == own.W.shape
     assert (given.W != own.W).nnz == 0 and np.array_equal(given.g, own.g)
@@ -116,11 +119,18 @@ def test_the_synthesis_matrix_of_the_fixels_is_verifications_own(tower, monkeypa
     plain = verify(asm, contacts, fixels, cand, tol, cases)
     assert len(built) == 1
     built.clear()
-    reused = verify(asm, contacts, fixels, cand, tol, cases, fixel_wrench=given)
+    reused = verify(asm, contacts, fixels, cand, tol, cases, fixel_wrench=(given, key))
     assert not built
-    _same(reused, plain)
-    assert reused.residual == pytest.approx(plain.residual, abs=tol.lp_feasibility)
+    assert reused == plain
+    # A matrix of one fixel fewer, or of other fixels with the same count (one moved
+    # along its face): not used, the matrix is built here and the answer is the same.
     short = real_with(asm, None, contacts, fixels[:-1])
-    out = verify(asm, contacts, fixels, cand, tol, cases, fixel_wrench=short)
-    assert len(built) == 1
-    _same(out, plain)
+    moved = [copy.copy(f) for f in fixels]
+    moved[0].point = moved[0].point + 1.0 * np.cross(moved[0].normal, [0.0, 0.0, 1.0] if abs(
+        moved[0].normal[2]) < 0.9 else [1.0, 0.0, 0.0])
+    other = real_with(asm, None, contacts, moved)
+    for wrong in ((short, verification.fixel_key(fixels[:-1])), (other, verification.fixel_key(moved))):
+        built.clear()
+        out = verify(asm, contacts, fixels, cand, tol, cases, fixel_wrench=wrong)
+        assert out == plain
+        assert len(built) == 1

@@ -227,7 +227,7 @@ class RegionWorkingLP:
         """One load case: price and grow the working set until no region can lower the cost."""
         b_eq = np.asarray(b_eq, dtype=float)
         iterations, seconds, rounds = 0, 0.0, 0
-        limit = self.tol.lp_feasibility * 1e-3 * max(float(np.abs(b_eq).sum()), 1.0)
+        limit = self.tol.lp_feasibility * self.tol.artificial_share * max(float(np.abs(b_eq).sum()), 1.0)
         while True:
             res = self.lp.solve(b_eq)
             rounds += 1

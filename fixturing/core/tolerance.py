@@ -132,6 +132,12 @@ class Tolerances:
         The loaded cone edges of one contact lock its two parts together
         when the smallest singular value of their wrenches exceeds this
         fraction of the largest (full rank 6, clearly).
+    artificial_share : float
+        A robust load case's working LP over some of the regions
+        (:mod:`fixturing.core.region_pricing`) is the full LP's answer only
+        when its artificial columns carry at most this fraction of
+        ``lp_feasibility`` times the case's load (``|b|_1``, at least 1);
+        else every region is added.
     certificate_support : float
         The zero-work certificate built from the load cases' forces uses
         the columns whose summed force exceeds this fraction of the largest
@@ -173,6 +179,7 @@ class Tolerances:
     element_width: float = 1e-3
     support_edge: float = 1e-9
     certificate_support: float = 1e-6
+    artificial_share: float = 1e-3
 
     def resolved(self, model_size: float, largest_gap: float = float("inf")) -> "Tolerances":
         """Fill in the size-relative defaults for a model of ``model_size`` mm.

@@ -55,9 +55,11 @@ def test_each_case_forces_balance_their_case_and_replace_its_lp(parts, monkeypat
     assert len(seq.case_forces) == len(cases) == 13
     wm = with_fixels(asm, None, contacts, syn.fixels)
     for (name, g), x in zip(cases, seq.case_forces):
-        # Compressive, on the contacts and the fixels found up to that case, and balancing
-        # the case's wrench on verification's own matrix far inside its limit.
-        assert x is not None and np.all(x >= 0) and len(x) <= wm.n_columns, name
+        # Compressive (to the LP's feasibility, as verification accepts them), on the
+        # contacts and the fixels found up to that case, and balancing the case's wrench
+        # on verification's own matrix far inside its limit.
+        assert x is not None and len(x) <= wm.n_columns, name
+        assert x.min() >= -tol.lp_feasibility * max(float(np.abs(x).max()), 1.0), (name, x.min())
         full = np.r_[x, np.zeros(wm.n_columns - len(x))]
         assert np.linalg.norm(wm.W @ full + g) <= 1e-9 * np.linalg.norm(g), name
     calls = _count_solves(monkeypatch)

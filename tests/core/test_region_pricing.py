@@ -155,16 +155,22 @@ def test_round_limit_adds_every_region(monkeypatch):
 def _two_region_lp(L: float = 2.0):
     """A split-form LP of two square regions ``[-1, 1]^2`` on one part (force and two
     moment rows), with the layout of :func:`fixturing.core.fixel_lp._split_form`."""
-    nr, base = 2, 0
+    return _square_regions_lp((1.0, 2.0), (1.0, 1.1), L)
+
+
+def _square_regions_lp(force, cost, L: float = 2.0):
+    """Square regions ``[-1, 1]^2`` on one part: region ``k``'s unit force gives
+    ``force[k]`` on the force row and costs ``cost[k]``."""
+    nr, base = len(force), 0
     n_cols = base + 3 * nr
     n = n_cols + 2 * nr
     A = np.zeros((3, n))
-    for k, sign in enumerate((1.0, 2.0)):
+    for k, sign in enumerate(force):
         A[0, base + k] = sign  # the force row
         A[1, base + k] = 0.1 * sign  # the moment of the region's origin
         A[1, base + nr + k] = A[2, base + 2 * nr + k] = 1.0  # ds, dt moments
     A[:, n_cols:] = -A[:, base + nr:base + 3 * nr]
-    c = np.r_[1.0, 1.1, np.full(2 * nr, 1e-3), np.full(2 * nr, 1e-3)]
+    c = np.r_[np.asarray(cost, dtype=float), np.full(2 * nr, 1e-3), np.full(2 * nr, 1e-3)]
     H = np.array([[1.0, 0, 1], [-1, 0, 1], [0, 1, 1], [0, -1, 1]])
     rows = []
     for k in range(nr):
@@ -175,7 +181,7 @@ def _two_region_lp(L: float = 2.0):
             r[base + k] = -hb / L
             rows.append(r)
     square = np.array([[-1.0, -1], [1, -1], [1, 1], [-1, 1]])
-    layout = region_pricing.RegionLayout(base, nr, n_cols, np.array([0, 4, 8]), [square, square],
+    layout = region_pricing.RegionLayout(base, nr, n_cols, 4 * np.arange(nr + 1), [square] * nr,
                                          np.zeros(nr, dtype=int), L)
     return c, sp.csc_matrix(A), sp.csr_matrix(np.array(rows)), np.zeros(len(rows)), layout
 
@@ -240,6 +246,25 @@ def test_an_optimum_without_duals_makes_the_full_lp_decide(monkeypatch):
     assert res.ok and fresh.ok and wlp.full
     assert res.objective == pytest.approx(fresh.objective, rel=1e-9)
     assert np.abs(A @ res.x - push).max() <= 1e-9
+
+
+def test_a_region_priced_slightly_below_zero_is_added_in_a_later_round():
+    """Four regions on one part.  Against the artificials' duals the first three (force 1,
+    cost 1) price lowest and are added first; at the optimum over them the fourth (force
+    0.5, cost 0.4995: 0.1 % cheaper per newton) prices at about -5e-4, far above the first
+    round's prices but below ``-tol.reduced_cost``: it must come in, and the answer is the
+    fresh full LP's (a threshold such as -1e-2 would stop 0.1 % above it)."""
+    _needs_highspy()
+    c, A, A_ub, b_ub, layout = _square_regions_lp((1.0, 1.0, 1.0, 0.5), (1.0, 1.0, 1.0, 0.4995))
+    wlp = region_pricing.RegionWorkingLP(c, A, A_ub, b_ub, layout, Tolerances())
+    push = np.array([1.0, 0.1, 0.0])
+    res = wlp.solve(push)
+    fresh = lp.solve(c, A_eq=A, b_eq=push, A_ub=A_ub, b_ub=b_ub)
+    assert res.ok and fresh.ok and not wlp.full
+    assert fresh.objective == pytest.approx(0.999, rel=1e-9)
+    assert res.objective == pytest.approx(fresh.objective, rel=1e-9)
+    assert res.size["pricing_rounds"] >= 3 and wlp.inside[3]
+    assert res.x[3] == pytest.approx(2.0, rel=1e-9)
 
 
 def test_region_prices_are_the_lowest_reduced_cost_over_each_polygon():

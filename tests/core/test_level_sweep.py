@@ -53,13 +53,13 @@ def _toppling_tower():
             + [box_part(f"T{i}", (20, 20, 10), (-10 + 12.0 * i, -10, 10 * i)) for i in range(6)])
 
 
-def _fixture(parts):
-    """Gravity fixture of a scene with every face's regions: (assembly, tol, contacts, cand, result)."""
+def _fixture(parts, mode: str = "gravity"):
+    """A fixture of a scene with every face's regions: (assembly, tol, contacts, cand, result)."""
     asm = Assembly(parts)
     tol = Tolerances().resolved(asm.size)
     contacts = find_contacts(asm, tol).contacts
     cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
-    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="gravity"))
+    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode=mode))
     return asm, tol, contacts, cand, syn
 
 

@@ -20,6 +20,8 @@ from fixturing.core.regions import RegionSettings, build_candidates
 from fixturing.core.synthesis import SynthesisSettings, synthesize
 from fixturing.core.tolerance import Tolerances
 
+from test_split_simplex import _robust_with_objectives
+
 
 def _needs_highspy():
     if lp.resolve_backend(None) != "highspy":
@@ -110,17 +112,8 @@ def test_priced_fixture_equals_the_full_lps_fixture_force_per_case(monkeypatch):
     _needs_highspy()
     asm, tol, contacts, cand = _scene(8)
     syn, pairs = _robust_checked(monkeypatch, asm, contacts, cand, tol)
-    objectives = []
-    real = fixel_lp._SplitCases.solve
-
-    def solve(self, b_eq):
-        res = real(self, b_eq)
-        objectives.append(res.objective)
-        return res
-
     monkeypatch.setattr(fixel_lp, "REGION_PRICING", False)
-    monkeypatch.setattr(fixel_lp._SplitCases, "solve", solve)
-    plain = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust"))
+    plain, objectives = _robust_with_objectives(monkeypatch, asm, contacts, cand, tol, shared=False)
     assert plain.ok and syn.ok
     assert len(objectives) == 13
     assert pairs[0][0].objective == pytest.approx(objectives[0], rel=1e-6)

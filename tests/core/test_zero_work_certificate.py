@@ -30,13 +30,12 @@ from fixturing.core.fixel_lp import load_cases
 from fixturing.core.fixels import Fixel
 from fixturing.core.model import Assembly
 from fixturing.core.polyhedron import box_part, cylinder_part
-from fixturing.core.regions import RegionSettings, build_candidates
 from fixturing.core.stability import _zero_work_cone, zero_work_parts, zero_work_points
-from fixturing.core.synthesis import SynthesisSettings, synthesize
+from fixturing.core.synthesis import SynthesisSettings
 from fixturing.core.tolerance import Tolerances
 from fixturing.core.verification import _cases_held, verify, with_fixels
 
-from test_level_sweep import _toppling_tower, _wall_with_a_loose_brick
+from test_level_sweep import _fixture, _toppling_tower, _wall_with_a_loose_brick
 
 
 def _t(wm):
@@ -45,11 +44,7 @@ def _t(wm):
 
 
 def _robust(parts):
-    asm = Assembly(parts)
-    tol = Tolerances().resolved(asm.size)
-    contacts = find_contacts(asm, tol).contacts
-    cand = build_candidates(asm, contacts, tol.gap, RegionSettings())
-    syn = synthesize(asm, contacts, cand, tol, SynthesisSettings(mode="robust"))
+    asm, tol, contacts, cand, syn = _fixture(parts, "robust")
     assert syn.ok, syn.message
     assert syn.verification.verdict == stability.STABLE
     wm = with_fixels(asm, None, contacts, syn.fixels)
